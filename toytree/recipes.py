@@ -98,7 +98,10 @@ def eqb_mixing_weight(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> A
 
 
 def eqb_target(reward: Array, done: Array, v_eqb: Array, gamma: float) -> Array:
-    """EQB's critic target on expert transitions y_E, Eq. 4:  y_E = r + gamma (1 - d) V_EQB(s', a~', a'_E)."""
+    """EQB's critic target on expert transitions y_E, Eq. 4:
+
+        y_E = r + gamma (1 - d) V_EQB(s', a~', a'_E).
+    """
     return reward + gamma * (1 - done) * v_eqb
 
 
