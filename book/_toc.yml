@@ -1,0 +1,11 @@
+# Chapters follow the notebooks (jupytext percent-format sources in ../notebooks).
+format: jb-book
+root: intro
+chapters:
+  - file: notebooks/01_irl_on_a_tree
+  - file: notebooks/02_erb
+  - file: notebooks/03_eqb
+  - file: notebooks/04_shaky_hands
+  - file: notebooks/05_branching
+  - file: notebooks/06_mujoco
+  - file: equations
