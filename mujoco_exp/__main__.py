@@ -1,0 +1,3 @@
+from mujoco_exp.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,128 @@
+"""The configuration: documented dataclasses, the same ones behind the command line.
+
+Defaults are f-IRL's settings (Ni et al., 2020), which the paper keeps for every MuJoCo run
+(Section 7: "All hyperparameters remain the same as in the original f-IRL configs except for
+the entropy weight alpha on expert state EQB Q updates"). Each field's ``help`` is its
+documentation and its ``--flag`` text.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+OBJECTIVES = ("maxentirl", "fkl", "rkl", "js")
+BOOTSTRAPS = ("none", "erb", "erb+eqb")
+
+
+def _doc(default: Any, help_text: str, **kw: Any) -> Any:
+    return field(default=default, metadata={"help": help_text, **kw})
+
+
+@dataclass
+class SACConfig:
+    """Soft actor-critic, Spinning Up style, with f-IRL's hyperparameters."""
+
+    env: str = _doc("Hopper-v5", "gymnasium MuJoCo env id")
+    seed: int = _doc(0, "seed of networks, replay sampling, actions and env resets")
+    device: str = _doc("auto", "torch device: auto (cuda if present), cpu or cuda")
+    hidden: int = _doc(256, "width of the two hidden layers of actor and critics")
+    lr: float = _doc(1e-3, "Adam learning rate of actor and critics")
+    gamma: float = _doc(0.99, "discount factor")
+    tau: float = _doc(0.005, "polyak step of the target critics (f-IRL polyak 0.995)")
+    alpha: float = _doc(0.2, "entropy weight alpha of SAC (fixed unless --auto-alpha)")
+    auto_alpha: bool = _doc(False, "tune alpha towards entropy -|A| (f-IRL: off)")
+    batch_size: int = _doc(100, "SAC minibatch size")
+    replay_size: int = _doc(1_000_000, "replay buffer capacity (transitions)")
+    random_steps: int = _doc(1000, "uniform random actions for the first N env steps")
+    eval_episodes: int = _doc(10, "episodes of each evaluation (deterministic and stochastic)")
+    checkpoint_buffer: int = _doc(
+        0, "keep only the newest N replay transitions in checkpoints (0: all; exact resume)"
+    )
+
+
+@dataclass
+class ExpertConfig(SACConfig):
+    """``train-expert``: SAC on the environment's true reward."""
+
+    steps: int = _doc(1_000_000, "environment steps in total")
+    eval_every: int = _doc(10_000, "environment steps between evaluations (curve rows)")
+    checkpoint_every: int = _doc(50_000, "environment steps between checkpoints")
+    out: str = _doc("", "run folder (created; resumed when it already holds this run)")
+
+
+@dataclass
+class IRLConfig(SACConfig):
+    """``irl``: MaxEntIRL or f-IRL with SAC kept across iterations, plus ERB / EQB."""
+
+    demos: str = _doc("", "demonstrations .npz (see mujoco_exp.demos)")
+    objective: str = _doc("maxentirl", "reward objective", choices=OBJECTIVES)
+    bootstrap: str = _doc("none", "expert bootstrapping of the SAC learner", choices=BOOTSTRAPS)
+    expert_fraction: float = _doc(0.5, "ERB: share of expert transitions in each SAC batch")
+    alpha_expert: float = _doc(1.0, "EQB: entropy weight alpha_E of V_EQB on expert rows")
+    expert_episodes: int = _doc(4, "demo episodes used (f-IRL: Hopper 4, others 16)")
+    iterations: int = _doc(200, "IRL iterations (f-IRL Hopper: 200)")
+    sac_steps: int = _doc(5000, "SAC env steps per iteration on the learned reward")
+    learner_episodes: int = _doc(10, "fresh learner trajectories per reward update")
+    horizon: int = _doc(1000, "length T of every learner trajectory (padded after a fall)")
+    reward_hidden: int = _doc(64, "width of the two hidden layers of r(s) (f-IRL Ant: 128)")
+    reward_lr: float = _doc(1e-4, "Adam learning rate of r(s)")
+    reward_weight_decay: float = _doc(1e-3, "Adam weight decay of r(s)")
+    reward_clamp: float = _doc(10.0, "r(s) output clamped to [-c, c]")
+    disc_steps: int = _doc(1200, "f-IRL: discriminator steps per iteration")
+    disc_batch: int = _doc(800, "f-IRL: discriminator batch per class")
+    disc_lr: float = _doc(3e-4, "f-IRL: discriminator learning rate")
+    eval_episodes: int = _doc(20, "episodes of each evaluation (f-IRL: 20)")
+    out: str = _doc("", "run folder (created; resumed when it already holds this run)")
+
+
+def validate(config: SACConfig) -> None:
+    """Raise ValueError with a one-line message for every knob out of range."""
+    positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
+    if isinstance(config, ExpertConfig):
+        positive += ["steps", "eval_every", "checkpoint_every"]
+    if isinstance(config, IRLConfig):
+        positive += ["iterations", "sac_steps", "learner_episodes", "horizon", "reward_hidden",
+                     "reward_lr", "expert_episodes", "disc_steps", "disc_batch", "disc_lr"]
+        if not 0.0 <= config.expert_fraction <= 1.0:
+            raise ValueError(f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
+        if config.alpha_expert <= 0:
+            raise ValueError(f"--alpha-expert must be positive, got {config.alpha_expert}")
+        if config.objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
+        if config.bootstrap not in BOOTSTRAPS:
+            raise ValueError(f"unknown bootstrap {config.bootstrap!r}; choose from {BOOTSTRAPS}")
+        if not config.demos:
+            raise ValueError("--demos is required")
+    for name in positive:
+        if not getattr(config, name) > 0:
+            raise ValueError(f"--{name.replace('_', '-')} must be positive, got "
+                             f"{getattr(config, name)}")
+    if config.alpha <= 0:
+        raise ValueError(f"--alpha must be positive, got {config.alpha}")
+    if not 0.0 <= config.gamma < 1.0:
+        raise ValueError(f"--gamma must be in [0, 1), got {config.gamma}")
+    if config.random_steps < 0 or config.checkpoint_buffer < 0:
+        raise ValueError("--random-steps and --checkpoint-buffer must be >= 0")
+    if config.device not in ("auto", "cpu", "cuda") and not config.device.startswith("cuda:"):
+        raise ValueError(f"unknown device {config.device!r}; use auto, cpu or cuda")
+    if not getattr(config, "out", "x"):
+        raise ValueError("--out is required")
+
+
+def add_arguments(parser: argparse.ArgumentParser, config_type: type) -> None:
+    """One ``--flag`` per dataclass field, with the field's help and default."""
+    for f in dataclasses.fields(config_type):
+        flag = "--" + f.name.replace("_", "-")
+        if f.type in ("bool", bool):
+            parser.add_argument(flag, action="store_true", help=f.metadata["help"])
+            continue
+        kind = {"int": int, "float": float, "str": str}[str(f.type)]
+        parser.add_argument(flag, type=kind, default=f.default, help=f.metadata["help"] +
+                            f" (default: {f.default})", choices=f.metadata.get("choices"))
+
+
+def from_arguments(args: argparse.Namespace, config_type: type) -> Any:
+    return config_type(**{f.name: getattr(args, f.name) for f in dataclasses.fields(config_type)})

@@ -1,0 +1,102 @@
+"""``train-expert``: SAC on the true reward, resumable, with a training curve.
+
+The run folder holds config.json, metrics.csv (the training curve: one row per evaluation),
+checkpoint.pt (everything to resume) and actor.pt (the actor alone, for ``demos``).
+Checkpoints are taken between episodes, so a resumed run continues exactly where the
+checkpointed one was (the replay buffer is kept whole unless ``--checkpoint-buffer`` says
+otherwise; a trimmed buffer is the one inexactness, and it is the run's documented choice).
+"""
+
+from __future__ import annotations
+
+import io
+import time
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from mujoco_exp.config import ExpertConfig
+from mujoco_exp.envs import evaluate
+from mujoco_exp.learner import Learner
+from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
+from mujoco_exp.sac import UpdateInfo
+
+
+def save_actor(run: RunDir, learner: Learner) -> None:
+    buf = io.BytesIO()
+    torch.save({"env": learner.config.env, "hidden": learner.config.hidden,
+                "obs_dim": learner.obs_dim, "act_dim": learner.act_dim,
+                "act_limit": learner.act_limit, "total_steps": learner.total_steps,
+                "actor": learner.sac.actor.state_dict()}, buf)
+    atomic_write_bytes(run.path / "actor.pt", buf.getvalue())
+
+
+def train_expert(config: ExpertConfig) -> RunDir:
+    torch.set_num_threads(1)
+    run = RunDir(config.out, config, kind="expert", budget="steps")
+    learner = Learner(config)
+    state = run.load()
+    elapsed, last_checkpoint = 0.0, 0
+    if state is not None:
+        learner.load_state_dict(state["learner"])
+        elapsed, last_checkpoint = state["elapsed"], learner.total_steps
+    n_rows = len(run.rows())
+    # Losses since the last curve row; checkpointed so a resumed row averages the same updates.
+    losses: list[tuple[float, float]] = [] if state is None else state["losses"]
+
+    def record(info: UpdateInfo) -> None:
+        losses.append((float(info.loss_q), float(info.loss_pi)))
+
+    def checkpoint() -> None:
+        weights = sum(float(p.detach().sum()) for p in learner.sac.actor.parameters())
+        check_finite({"actor weights": weights}, f"at step {learner.total_steps}")
+        run.save({"learner": learner.state_dict(), "elapsed": elapsed + time.time() - start,
+                  "losses": losses}, n_rows)
+        save_actor(run, learner)
+
+    start = time.time()
+    bar = tqdm(total=config.steps, initial=learner.total_steps, desc=f"expert {config.env}",
+               unit="step", smoothing=0.05, mininterval=5)
+    while learner.total_steps < config.steps:
+        learner.run(1, learner.uniform_batch, record)
+        bar.update(1)
+        if learner.total_steps % config.eval_every == 0:
+            loss_q, loss_pi = np.mean(losses, axis=0) if losses else (float("nan"),) * 2
+            losses.clear()
+            if learner.total_steps > config.random_steps:
+                check_finite({"loss_q": loss_q, "loss_pi": loss_pi},
+                             f"at step {learner.total_steps}")
+            ev = evaluate(learner.eval_env, learner.sac.act, config.seed, config.eval_episodes,
+                          learner.total_steps // config.eval_every)
+            recent = learner.finished_returns[-10:]
+            run.append_row({"step": learner.total_steps, "episodes": learner.episodes,
+                            "wall_s": round(elapsed + time.time() - start, 1), **ev,
+                            "train_return_last10": float(np.mean(recent)) if recent else 0.0,
+                            "loss_q": float(loss_q), "loss_pi": float(loss_pi),
+                            "alpha": learner.sac.alpha})
+            n_rows += 1
+            bar.set_postfix(det=round(ev["det_return_mean"]), stoch=round(ev["stoch_return_mean"]))
+        between_episodes = learner.obs is None
+        if between_episodes and learner.total_steps - last_checkpoint >= config.checkpoint_every:
+            checkpoint()
+            last_checkpoint = learner.total_steps
+    bar.close()
+    if last_checkpoint != learner.total_steps or state is None:
+        checkpoint()
+    return run
+
+
+def load_actor_file(path: str):
+    """(env id, act function) of an ``actor.pt`` written by ``train-expert``."""
+    from mujoco_exp.nets import Actor, NumpyActor
+
+    try:
+        saved = torch.load(path, weights_only=False, map_location="cpu")
+        actor = Actor(saved["obs_dim"], saved["act_dim"], saved["hidden"], saved["act_limit"])
+        actor.load_state_dict(saved["actor"])
+    except FileNotFoundError:
+        raise UserError(f"expert actor {path} not found") from None
+    except Exception as e:
+        raise UserError(f"expert actor {path} is corrupt: {e}") from None
+    return saved, NumpyActor(actor)

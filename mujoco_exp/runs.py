@@ -1,0 +1,132 @@
+"""Run folders: config.json, metrics.csv (one row per finished unit of work) and checkpoint.pt.
+
+Crash safety (kill -9 at any moment): every file is written to a temporary name, fsynced and
+renamed over the old one, so a reader sees the old file or the new one, never half of one. A
+metrics row is appended and fsynced *before* the checkpoint that counts it; the checkpoint
+records how many rows it has seen. On resume, rows beyond that count (written after the last
+checkpoint) are dropped and recomputed, so no row is lost or duplicated.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+
+
+class UserError(Exception):
+    """A bad input or a stopped run: reported as one line on stderr, exit code 2."""
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+def atomic_write_json(path: Path, obj: Any) -> None:
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
+
+
+class RunDir:
+    """A run folder bound to one configuration."""
+
+    def __init__(self, path: str | Path, config: Any, kind: str, budget: str = ""):
+        """``budget`` names the one field that may grow between sessions (steps, iterations)."""
+        self.path = Path(path)
+        self.config_dict = {"kind": kind, **dataclasses.asdict(config)}
+        self.config_dict.pop("out", None)
+        self.metrics = self.path / "metrics.csv"
+        self.checkpoint = self.path / "checkpoint.pt"
+        config_file = self.path / "config.json"
+        if config_file.exists():
+            try:
+                old = json.loads(config_file.read_text())
+            except (OSError, ValueError) as e:
+                raise UserError(f"{config_file} is unreadable: {e}") from None
+            diff = sorted(k for k in set(old) | set(self.config_dict)
+                          if old.get(k) != self.config_dict.get(k) and k != budget)
+            if diff:
+                raise UserError(f"{self.path} holds a run with a different config "
+                                f"(differs in: {', '.join(diff)}); use another --out")
+            if budget and old.get(budget) != self.config_dict[budget]:
+                atomic_write_json(config_file, self.config_dict)
+        else:
+            if self.path.exists() and any(self.path.iterdir()):
+                raise UserError(f"{self.path} is not empty and holds no run; use another --out")
+            self.path.mkdir(parents=True, exist_ok=True)
+            atomic_write_json(config_file, self.config_dict)
+
+    def rows(self) -> list[dict[str, str]]:
+        if not self.metrics.exists():
+            return []
+        with open(self.metrics, newline="") as f:
+            return list(csv.DictReader(f))
+
+    def append_row(self, row: dict[str, Any]) -> None:
+        new = not self.metrics.exists() or self.metrics.stat().st_size == 0
+        with open(self.metrics, "a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(row))
+            if new:
+                writer.writeheader()
+            writer.writerow({k: _fmt(v) for k, v in row.items()})
+            f.flush()
+            os.fsync(f.fileno())
+
+    def keep_rows(self, n: int) -> None:
+        """Drop the rows after the first ``n`` (those written after the last checkpoint)."""
+        rows = self.rows()
+        if len(rows) == n:
+            return
+        buf = io.StringIO()
+        if rows:
+            writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows[:n])
+        atomic_write_bytes(self.metrics, buf.getvalue().encode() if n else b"")
+
+    def save(self, state: dict[str, Any], n_rows: int) -> None:
+        buf = io.BytesIO()
+        torch.save({**state, "n_rows": n_rows}, buf)
+        atomic_write_bytes(self.checkpoint, buf.getvalue())
+
+    def load(self) -> dict[str, Any] | None:
+        """The last checkpoint (rows after it dropped from metrics.csv), or None for a new run."""
+        if not self.checkpoint.exists():
+            self.keep_rows(0)
+            return None
+        try:
+            state = torch.load(self.checkpoint, weights_only=False, map_location="cpu")
+        except Exception as e:  # any unpickling failure means the file is corrupt
+            raise UserError(f"checkpoint {self.checkpoint} is corrupt: {e}") from None
+        self.keep_rows(state["n_rows"])
+        return state
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    return str(v)
+
+
+def check_finite(values: dict[str, float], where: str) -> None:
+    """Stop a diverged run before it writes anything (the last good checkpoint stays)."""
+    bad = [k for k, v in values.items() if not math.isfinite(v)]
+    if bad:
+        raise UserError(f"training diverged ({', '.join(bad)} is NaN or inf) {where}; "
+                        "the last good checkpoint is kept")
