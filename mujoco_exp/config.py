@@ -54,6 +54,18 @@ class ExpertConfig(SACConfig):
 
 
 @dataclass
+class DemosConfig:
+    """``demos``: roll a trained expert out into the demonstration schema."""
+
+    expert: str = _doc("", "actor.pt written by train-expert")
+    episodes: int = _doc(16, "demonstration episodes")
+    stochastic: bool = _doc(False, "sample the expert's actions (default: tanh of the mean)")
+    eval_episodes: int = _doc(10, "episodes of each expert evaluation stored in the metadata")
+    seed: int = _doc(0, "seed of the episodes' start states")
+    out: str = _doc("", "demonstration file NAME.npz (NAME.json is written beside it)")
+
+
+@dataclass
 class IRLConfig(SACConfig):
     """``irl``: MaxEntIRL or f-IRL with SAC kept across iterations, plus ERB / EQB."""
 
@@ -78,8 +90,14 @@ class IRLConfig(SACConfig):
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
 
-def validate(config: SACConfig) -> None:
+def validate(config: SACConfig | DemosConfig) -> None:
     """Raise ValueError with a one-line message for every knob out of range."""
+    if isinstance(config, DemosConfig):
+        if config.episodes < 1 or config.eval_episodes < 1:
+            raise ValueError("--episodes and --eval-episodes must be positive")
+        if not config.expert or not config.out.endswith(".npz"):
+            raise ValueError("--expert and --out NAME.npz are required")
+        return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
     if isinstance(config, ExpertConfig):
         positive += ["steps", "eval_every", "checkpoint_every"]

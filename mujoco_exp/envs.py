@@ -69,19 +69,19 @@ def evaluate(env: gym.Env, act: Callable[[np.ndarray, np.random.Generator | None
 
 def fixed_horizon_states(env: gym.Env, policy: Policy, seed: int, horizon: int
                          ) -> tuple[np.ndarray, float]:
-    """States s_1..s_T of one trajectory of exactly ``horizon`` steps, and its true return.
+    """States s_0..s_{T-1} of one trajectory of exactly ``horizon`` states, and its true return.
 
     As in f-IRL's fixed-horizon wrapper, after termination the terminal state is repeated (and
-    earns no true reward), so every trajectory holds ``horizon`` states.
+    earns no true reward), so every trajectory holds ``horizon`` states (horizon <= time limit).
     """
     obs, _ = env.reset(seed=seed)
     states = np.empty((horizon, len(obs)), np.float32)
     total = 0.0
     for t in range(horizon):
+        states[t] = obs
         obs, r, terminated, truncated, _ = env.step(policy(obs))
         total += float(r)
-        states[t] = obs
-        if terminated or truncated:  # truncation only at t = horizon - 1 (horizon <= limit)
+        if terminated or truncated:
             states[t + 1:] = obs
             break
     return states, total

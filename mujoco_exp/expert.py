@@ -28,6 +28,7 @@ def save_actor(run: RunDir, learner: Learner) -> None:
     torch.save({"env": learner.config.env, "hidden": learner.config.hidden,
                 "obs_dim": learner.obs_dim, "act_dim": learner.act_dim,
                 "act_limit": learner.act_limit, "total_steps": learner.total_steps,
+                "seed": learner.config.seed,
                 "actor": learner.sac.actor.state_dict()}, buf)
     atomic_write_bytes(run.path / "actor.pt", buf.getvalue())
 

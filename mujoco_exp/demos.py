@@ -1,0 +1,130 @@
+"""Demonstrations: the file schema, ``demos`` (roll an expert out into it) and loading.
+
+Schema, ``NAME.npz`` (N transitions, episodes one after another):
+
+    obs          (N, obs_dim) float32   s_t
+    actions      (N, act_dim) float32   a_t, the expert's action
+    rewards      (N,)         float32   the true reward r_t (never used by IRL; for checks)
+    next_obs     (N, obs_dim) float32   s_{t+1}
+    next_actions (N, act_dim) float32   a'_E, the expert's action at s_{t+1} (EQB, Eq. 4-6)
+    has_next_action (N,)      bool      False where no a'_E exists
+    terminated   (N,)         bool      real termination at s_{t+1} (the critic's d)
+    truncated    (N,)         bool      time limit reached at s_{t+1}
+    episode      (N,)         int32     episode index 0..E-1
+
+and ``NAME.json``: schema version, env id, dims, episodes, how actions were chosen, the
+expert's returns (demo episodes, and a separate evaluation of at least 10 deterministic and 10
+stochastic episodes, mean and std), the expert's training steps and seed, package versions.
+
+The next action of the last step. Inside an episode a'_E is the next row's action. At a
+time-limit truncation the episode ends but s_{t+1} is an ordinary state the expert could act
+in, so ``demos`` asks the expert for its action at s_{t+1} (chosen the same way as the demo's
+actions) and stores it: every truncated transition gets a real a'_E, and EQB applies to it
+like to any other expert row. After a real termination no next action exists
+(has_next_action = False); the target there is y = r because d = 1, so nothing is lost.
+Files from elsewhere may mark rows has_next_action = False; those expert rows get SAC's
+target (Eq. 1) instead of EQB's.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import platform
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from mujoco_exp.config import DemosConfig
+from mujoco_exp.envs import STREAM_DEMOS, dims, episode_seed, evaluate, make_env
+from mujoco_exp.expert import load_actor_file
+from mujoco_exp.runs import UserError, atomic_write_bytes, atomic_write_json
+
+SCHEMA = "mujoco_exp.demos/1"
+FIELDS = {"obs": np.float32, "actions": np.float32, "rewards": np.float32,
+          "next_obs": np.float32, "next_actions": np.float32, "has_next_action": bool,
+          "terminated": bool, "truncated": bool, "episode": np.int32}
+
+
+def package_versions() -> dict[str, str]:
+    names = ("numpy", "torch", "gymnasium", "mujoco")
+    return {"python": platform.python_version(), **{n: metadata.version(n) for n in names}}
+
+
+def record_demos(config: DemosConfig) -> dict:
+    """Roll the expert out for ``config.episodes`` episodes; write the .npz and .json."""
+    saved, actor = load_actor_file(config.expert)
+    env = make_env(saved["env"])
+    rng = np.random.default_rng([config.seed, STREAM_DEMOS]) if config.stochastic else None
+    rows: dict[str, list] = {k: [] for k in FIELDS}
+    returns = []
+    for ep in range(config.episodes):
+        obs, _ = env.reset(seed=episode_seed(config.seed, STREAM_DEMOS, ep))
+        action = actor(obs, rng)
+        total, done = 0.0, False
+        while not done:
+            next_obs, r, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+            next_action = actor(next_obs, rng) if not terminated else np.zeros_like(action)
+            for k, v in zip(FIELDS, (obs, action, r, next_obs, next_action, not terminated,
+                                     terminated, truncated, ep), strict=True):
+                rows[k].append(v)
+            total += float(r)
+            obs, action = next_obs, next_action
+        returns.append(total)
+    arrays = {k: np.asarray(v, dtype=t) for (k, v), t in zip(rows.items(), FIELDS.values(),
+                                                              strict=True)}
+    evaluation = evaluate(env, actor, config.seed + 1, config.eval_episodes, 0)
+    meta = {
+        "schema": SCHEMA, "env": saved["env"], "obs_dim": int(arrays["obs"].shape[1]),
+        "act_dim": int(arrays["actions"].shape[1]), "episodes": config.episodes,
+        "transitions": len(arrays["obs"]),
+        "actions": "stochastic" if config.stochastic else "deterministic (tanh of the mean)",
+        "demo_return_mean": float(np.mean(returns)), "demo_return_std": float(np.std(returns)),
+        "eval_episodes": config.eval_episodes, **{f"expert_{k}": v for k, v in evaluation.items()},
+        "expert_training_steps": int(saved["total_steps"]), "expert_seed": saved.get("seed"),
+        "expert_actor": str(config.expert), "seed": config.seed, "versions": package_versions(),
+    }
+    out = Path(config.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    atomic_write_bytes(out, buf.getvalue())
+    atomic_write_json(out.with_suffix(".json"), meta)
+    return meta
+
+
+def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]:
+    """The first ``n_episodes`` episodes of a demo file, checked against the env's dimensions."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"demos {path} not found")
+    try:
+        with np.load(p) as f:
+            data = {k: f[k] for k in FIELDS}
+    except KeyError as e:
+        raise UserError(f"demos {path} lack the field {e} (schema {SCHEMA})") from None
+    except Exception as e:
+        raise UserError(f"demos {path} are corrupt: {e}") from None
+    n = len(data["obs"])
+    if any(len(v) != n for v in data.values()) or data["obs"].ndim != 2:
+        raise UserError(f"demos {path} are corrupt: fields of different lengths")
+    obs_dim, act_dim, _ = dims(make_env(env_id))
+    if data["obs"].shape[1] != obs_dim or data["actions"].shape[1] != act_dim:
+        raise UserError(f"demos {path} have obs/action dims {data['obs'].shape[1]}/"
+                        f"{data['actions'].shape[1]}, but {env_id} has {obs_dim}/{act_dim}")
+    available = int(data["episode"].max()) + 1 if n else 0
+    if available < n_episodes:
+        raise UserError(f"demos {path} hold {available} episodes, {n_episodes} requested")
+    keep = data["episode"] < n_episodes
+    return {k: v[keep] for k, v in data.items()}
+
+
+def expert_return(path: str) -> float | None:
+    """The deterministic expert return recorded beside a demo file (None when absent)."""
+    meta = Path(path).with_suffix(".json")
+    try:
+        return float(json.loads(meta.read_text())["expert_det_return_mean"])
+    except (OSError, ValueError, KeyError):
+        return None

@@ -1,0 +1,198 @@
+"""The IRL outer loop (Algorithm 1 with f-IRL's schedule), with ERB and EQB.
+
+One iteration:
+1. ``sac_steps`` SAC environment steps on the learned reward; every SAC batch is an ERB batch
+   (``toytree.recipes.erb_batch``: expert fraction 0 for ``none``) whose rewards, expert rows
+   included, are relabelled with the current r(s); with ``erb+eqb`` the expert rows that have
+   a next expert action use EQB's target (Eq. 4-7) at entropy weight alpha_E;
+2. ``learner_episodes`` fresh stochastic trajectories of exactly ``horizon`` states;
+3. one full-batch step on r(s): MaxEntIRL's loss, or f-IRL's after fitting the discriminator;
+4. evaluation on the true reward, one metrics.csv row, one checkpoint.
+SAC, its replay buffer, r(s) and the discriminator persist across iterations.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from mujoco_exp.config import IRLConfig
+from mujoco_exp.demos import load_demos
+from mujoco_exp.envs import STREAM_LEARNER, episode_seed, evaluate, fixed_horizon_states
+from mujoco_exp.learner import Learner
+from mujoco_exp.nets import RewardNet
+from mujoco_exp.objectives import (
+    Discriminator,
+    f_divergence_loss,
+    maxentirl_loss,
+    train_discriminator,
+)
+from mujoco_exp.runs import RunDir, UserError, check_finite
+from mujoco_exp.sac import UpdateInfo
+from toytree.recipes import erb_batch
+
+STREAM_IRL = 7
+
+
+def expert_transitions(demos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Demo rows in the replay buffer's field names, plus a'_E and its existence flag."""
+    return {"obs": demos["obs"], "act": demos["actions"],
+            "rew": np.zeros(len(demos["obs"]), np.float32),  # relabelled in every batch
+            "next_obs": demos["next_obs"], "done": demos["terminated"].astype(np.float32),
+            "next_act_expert": demos["next_actions"], "has_next_action": demos["has_next_action"]}
+
+
+def expert_trajectories(demos: dict[str, np.ndarray], horizon: int) -> np.ndarray:
+    """(episodes, horizon, obs_dim) expert states, an early end padded with its last state."""
+    trajs = []
+    for ep in np.unique(demos["episode"]):
+        rows = demos["episode"] == ep
+        states = np.concatenate([demos["obs"][rows], demos["next_obs"][rows][-1:]])[:horizon]
+        pad = np.repeat(states[-1:], horizon - len(states), axis=0)
+        trajs.append(np.concatenate([states, pad]))
+    return np.stack(trajs).astype(np.float32)
+
+
+class IRLRun:
+    def __init__(self, config: IRLConfig):
+        self.config = config
+        self.learner = Learner(config, alpha_expert=config.alpha_expert)
+        limit = self.learner.env.spec.max_episode_steps
+        if limit is not None and config.horizon > limit:
+            raise UserError(f"--horizon {config.horizon} exceeds {config.env}'s limit {limit}")
+        demos = load_demos(config.demos, config.env, config.expert_episodes)
+        self.expert = expert_transitions(demos)
+        device = self.learner.sac.device
+        self.expert_trajs = torch.as_tensor(expert_trajectories(demos, config.horizon),
+                                            device=device)
+        obs_dim = self.learner.obs_dim
+        self.reward = RewardNet(obs_dim, config.reward_hidden, config.reward_clamp).to(device)
+        self.reward_optimizer = torch.optim.Adam(self.reward.parameters(), lr=config.reward_lr,
+                                                 weight_decay=config.reward_weight_decay)
+        self.disc = self.disc_optimizer = None
+        if config.objective != "maxentirl":
+            self.disc = Discriminator(obs_dim).to(device)
+            self.disc_optimizer = torch.optim.Adam(self.disc.parameters(), lr=config.disc_lr,
+                                                   weight_decay=1e-4)
+        self.rng = np.random.default_rng([config.seed, STREAM_IRL])
+        self.fraction = 0.0 if config.bootstrap == "none" else config.expert_fraction
+        self.iteration = 0
+
+    def sac_batch(self) -> dict[str, torch.Tensor]:
+        """An ERB batch (Algorithm 1: B_P = B_E u B_P) with every reward relabelled by r(s)."""
+        learner = self.learner
+        rows = erb_batch(self.expert, learner.buffer.data, self.config.batch_size,
+                         self.fraction, learner.rng, learner_size=learner.buffer.size)
+        batch = learner.to_torch(rows)
+        with torch.no_grad():
+            batch["rew"] = self.reward(batch["obs"])
+        if self.config.bootstrap == "erb+eqb":
+            batch["use_eqb"] = batch.pop("is_expert") & batch.pop("has_next_action")
+        return batch
+
+    def iterate(self) -> dict[str, float]:
+        """One IRL iteration; returns its metrics row."""
+        config, learner = self.config, self.learner
+        start = time.time()
+        sums = {"loss_q": 0.0, "loss_pi": 0.0, "eqb_expert_weight": 0.0, "eqb_q_gap": 0.0}
+        n_updates = 0
+
+        def record(info: UpdateInfo) -> None:
+            nonlocal n_updates
+            n_updates += 1
+            sums["loss_q"] += float(info.loss_q)
+            sums["loss_pi"] += float(info.loss_pi)
+            if info.eqb_weight is not None:
+                sums["eqb_expert_weight"] += float(info.eqb_weight)
+                sums["eqb_q_gap"] += float(info.eqb_gap)
+
+        learner.obs = None  # each iteration's SAC phase starts with a fresh episode, as f-IRL
+        learner.run(config.sac_steps, self.sac_batch, record)
+        sac_time = time.time() - start
+
+        policy_rng = np.random.default_rng([config.seed, STREAM_LEARNER, self.iteration])
+        trajs, returns = zip(*(fixed_horizon_states(
+            learner.eval_env, lambda o: learner.sac.act(o, policy_rng),
+            episode_seed(config.seed, STREAM_LEARNER, self.iteration * 1000 + k),
+            config.horizon) for k in range(config.learner_episodes)), strict=True)
+        learner_trajs = torch.as_tensor(np.stack(trajs), device=learner.sac.device)
+        reward_loss, disc_loss = self.update_reward(learner_trajs)
+
+        ev = evaluate(learner.eval_env, learner.sac.act, config.seed, config.eval_episodes,
+                      self.iteration)
+        self.iteration += 1
+        means = {k: v / max(n_updates, 1) for k, v in sums.items()}
+        if config.bootstrap != "erb+eqb":
+            means["eqb_expert_weight"] = means["eqb_q_gap"] = float("nan")
+        row = {"iteration": self.iteration, "env_steps": learner.total_steps, **ev,
+               "learner_return_mean": float(np.mean(returns)), "reward_loss": reward_loss,
+               "disc_loss": disc_loss, **means, "alpha": learner.sac.alpha,
+               "sac_s": round(sac_time, 2), "iteration_s": round(time.time() - start, 2)}
+        check_finite({k: row[k] for k in ("reward_loss", "loss_q", "loss_pi",
+                                          "det_return_mean")}, f"in iteration {self.iteration}")
+        return row
+
+    def update_reward(self, learner_trajs: torch.Tensor) -> tuple[float, float]:
+        """One full-batch gradient step on r(s); returns (reward loss, discriminator loss)."""
+        config = self.config
+        n, horizon, obs_dim = learner_trajs.shape
+        disc_loss = float("nan")
+        if self.disc is None:
+            loss = maxentirl_loss(self.reward(learner_trajs.reshape(-1, obs_dim)),
+                                  self.reward(self.expert_trajs.reshape(-1, obs_dim)), horizon)
+        else:
+            disc_loss = train_discriminator(
+                self.disc, self.disc_optimizer, self.expert_trajs.reshape(-1, obs_dim),
+                learner_trajs.reshape(-1, obs_dim), config.disc_steps, config.disc_batch, self.rng)
+            # f-IRL adds as many expert trajectories (resampled) as learner ones to the loss.
+            picks = self.rng.integers(0, len(self.expert_trajs), n)
+            states = torch.cat([learner_trajs, self.expert_trajs[picks]])
+            with torch.no_grad():
+                logits = self.disc(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
+            rewards = self.reward(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
+            loss = f_divergence_loss(config.objective, logits, rewards)
+        self.reward_optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        self.reward_optimizer.step()
+        return float(loss), disc_loss
+
+    def state_dict(self) -> dict:
+        return {"learner": self.learner.state_dict(), "reward": self.reward.state_dict(),
+                "reward_optimizer": self.reward_optimizer.state_dict(),
+                "disc": self.disc.state_dict() if self.disc else None,
+                "disc_optimizer": self.disc_optimizer.state_dict() if self.disc else None,
+                "rng": self.rng.bit_generator.state, "iteration": self.iteration}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.learner.load_state_dict(state["learner"])
+        self.reward.load_state_dict(state["reward"])
+        self.reward_optimizer.load_state_dict(state["reward_optimizer"])
+        if self.disc is not None:
+            self.disc.load_state_dict(state["disc"])
+            self.disc_optimizer.load_state_dict(state["disc_optimizer"])
+        self.rng.bit_generator.state = state["rng"]
+        self.iteration = state["iteration"]
+
+
+def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
+    """Run (or resume) an IRL run folder until ``config.iterations`` iterations are done."""
+    torch.set_num_threads(1)
+    run = RunDir(config.out, config, kind="irl", budget="iterations")
+    irl = IRLRun(config)
+    state = run.load()
+    if state is not None:
+        irl.load_state_dict(state["irl"])
+    desc = f"{config.env} {config.objective} {config.bootstrap} s{config.seed}"
+    with tqdm(total=config.iterations, initial=irl.iteration, desc=desc, unit="it",
+              disable=not progress) as bar:
+        while irl.iteration < config.iterations:
+            row = irl.iterate()
+            run.append_row(row)
+            run.save({"irl": irl.state_dict()}, n_rows=irl.iteration)
+            bar.update(1)
+            bar.set_postfix(det=round(row["det_return_mean"]),
+                            stoch=round(row["stoch_return_mean"]))
+    return run

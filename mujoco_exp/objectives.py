@@ -1,0 +1,71 @@
+"""Reward objectives of the IRL outer loop: MaxEntIRL and f-IRL's FKL, RKL and JS.
+
+Both are losses on the state-only reward r(s) (minimised with one full-batch step per
+iteration), computed from trajectories of exactly T states (f-IRL's fixed horizon).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+
+def maxentirl_loss(r_learner: torch.Tensor, r_expert: torch.Tensor, horizon: int) -> torch.Tensor:
+    """MaxEntIRL's reward loss (Algorithm 1, reward step; f-IRL's ``maxentirl_loss``):
+
+        L(r) = T (mean_{s in learner} r(s) - mean_{s in expert} r(s)),
+
+    whose gradient is the expert-minus-learner feature expectation of Algorithm 1, negated.
+    """
+    return horizon * (r_learner.mean() - r_expert.mean())
+
+
+def f_divergence_loss(objective: str, logits: torch.Tensor, rewards: torch.Tensor) -> torch.Tensor:
+    """f-IRL's reward loss (Ni et al., 2020, Theorem 4.1, sample-covariance form):
+
+        L(r) = (1/T) Cov_tau( sum_t -h(l(s_t)), sum_t r(s_t) ),
+
+    over trajectories tau (rows, T states each), where l(s) = log rho_E(s)/rho_theta(s) is the
+    discriminator's logit and h = exp (FKL), identity (RKL) or softplus (JS).
+    """
+    h = {"fkl": torch.exp, "rkl": lambda x: x, "js": nn.functional.softplus}[objective]
+    t1 = -h(logits).sum(1)
+    t2 = rewards.sum(1)
+    return ((t1 * t2).mean() - t1.mean() * t2.mean()) / logits.shape[1]
+
+
+class Discriminator(nn.Module):
+    """Residual MLP classifying expert (label 1) vs learner (label 0) states; its logit
+    estimates log rho_E(s) / rho_theta(s) (f-IRL: width 128, 3 blocks, 6 for Ant)."""
+
+    def __init__(self, obs_dim: int, width: int = 128, blocks: int = 3):
+        super().__init__()
+        self.inp = nn.Linear(obs_dim, width)
+        self.blocks = nn.ModuleList(
+            nn.Sequential(nn.ReLU(), nn.Linear(width, width), nn.ReLU(), nn.Linear(width, width))
+            for _ in range(blocks))
+        self.out = nn.Sequential(nn.ReLU(), nn.Linear(width, 1))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        h = self.inp(obs)
+        for block in self.blocks:
+            h = h + block(h)
+        return self.out(h).squeeze(-1)
+
+
+def train_discriminator(disc: Discriminator, optimizer: torch.optim.Optimizer,
+                        expert_states: torch.Tensor, learner_states: torch.Tensor, steps: int,
+                        batch: int, rng: np.random.Generator) -> float:
+    """``steps`` binary cross-entropy steps on ``batch`` states of each class; mean loss."""
+    labels = torch.cat([torch.ones(batch), torch.zeros(batch)]).to(expert_states.device)
+    total = 0.0
+    for _ in range(steps):
+        e = expert_states[rng.integers(0, len(expert_states), batch)]
+        g = learner_states[rng.integers(0, len(learner_states), batch)]
+        loss = nn.functional.binary_cross_entropy_with_logits(disc(torch.cat([e, g])), labels)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        total += float(loss)
+    return total / steps
