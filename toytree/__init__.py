@@ -1,0 +1,51 @@
+"""toytree: the tree MDP of Section 6, tabular MaxEntIRL with ERB and EQB, and the toy figures.
+
+Public API (stable; names may be added, not changed):
+
+- ``TreeMDP(branching=10, depth=6, shaky=0.0, parent_action=False, horizon=None)``: the
+  environment, Gymnasium-style ``reset``/``step`` plus the batched ``step_batch``; node ids in
+  heap layout (children of i are b*i+1 .. b*i+b).
+- ``ToyConfig``: every constant of the experiments, one documented field each (also the CLI's
+  ``--field-name`` options); ``METHODS = ("maxentirl", "erb", "erb+eqb", "bc")``.
+- ``learning_curves(config, method, seeds) -> ndarray (n_seeds, config.iterations + 1)``: the
+  true return after each iteration (column 0: before learning), bit-identical for the same
+  seeds whatever else is run.
+- ``train(config, method, seed, snapshot_iterations=(0, 10, ...)) -> TrainResult`` with
+  ``.returns`` (iterations + 1,), ``.return_se`` (Monte-Carlo standard error, 0 where exact)
+  and ``.snapshots`` {iteration: Snapshot}. A ``Snapshot`` holds the visited ``nodes`` and their
+  ``q``, ``reward`` and ``logits`` rows; ``snapshot.policy(nodes)`` and
+  ``snapshot.values("q", nodes)`` give any node's row (unvisited nodes: initial values), e.g.
+  to colour a tree picture by pi(leftmost|node) as the learner learns.
+- ``expert_return(config)``: the demonstration's return (``depth``).
+- ``soft_value_iteration(mdp, reward=None, alpha=1.0, gamma=1.0) -> SoftSolution`` (dense
+  ``q``, ``v``, ``policy`` over the inner nodes; ``reward`` defaults to ``path_reward(mdp)``).
+
+Command line: ``python -m toytree figures | claims | run`` (see ``python -m toytree -h``).
+"""
+
+from toytree.config import METHODS, ToyConfig
+from toytree.reference import SoftSolution, path_reward, soft_value_iteration
+from toytree.runs import (
+    Snapshot,
+    TrainingDiverged,
+    TrainResult,
+    expert_return,
+    learning_curves,
+    train,
+)
+from toytree.tree import TreeMDP
+
+__all__ = [
+    "METHODS",
+    "Snapshot",
+    "SoftSolution",
+    "ToyConfig",
+    "TrainResult",
+    "TrainingDiverged",
+    "TreeMDP",
+    "expert_return",
+    "learning_curves",
+    "path_reward",
+    "soft_value_iteration",
+    "train",
+]

@@ -1,0 +1,175 @@
+"""ToyConfig: every constant of the toy experiments, the paper's and the ones it leaves open.
+
+One dataclass for every method and every command (CleanRL style): ``python -m toytree run``
+exposes each field as ``--field-name``. Fields marked "open" are not given in the paper; the
+docstring says what was chosen and why. Nothing here is tuned to make a claim pass.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+from toytree.tree import check_tree_knobs
+
+METHODS = ("maxentirl", "erb", "erb+eqb", "bc")
+
+REWARD_WEIGHTINGS = ("per_trajectory", "indicator", "count")
+STEP_NORMALISATIONS = ("sum", "distinct", "mean")
+EQB_ENTROPY = ("dropped", "kept")
+PARENT_RETURNS = ("deepest", "final")
+
+
+@dataclass(frozen=True)
+class ToyConfig:
+    """The toy tree experiment (Section 6, Eq. 8-14; shaky hands, Section 4.1)."""
+
+    # ---- the tree (Section 6) ----
+    branching: int = 10
+    """b, children per node. The paper uses 10 and 15."""
+    depth: int = 6
+    """Actions per episode, root to leaf. The paper's tree has "7 levels": depth 6."""
+    shaky: float = 0.0
+    """Probability that the learner's executed action is uniform instead of its choice (0.2 in
+    Section 4.1's variant). The expert's demonstrations are always clean."""
+    parent_action: bool = False
+    """Add the action that climbs to the parent (at the root it stays). Section 4.1 variant."""
+    horizon: int | None = None
+    """Open. Episode step limit; ``None`` means ``2 * depth``. It never binds without the parent
+    action (a leaf comes after ``depth`` steps); with it, 2 * depth leaves room to recover from a
+    few slips, like the time limit of a MuJoCo task leaves room for mistakes."""
+    parent_return: str = "deepest"
+    """Open. The true return under the parent action: ``deepest`` pays each leftmost-path
+    level's reward once per episode, which equals the deepest path level reached (the return of
+    TreeMDP.step); ``final`` is the path level of the node where the episode ends. Neither can be
+    farmed by going up and down. Without the parent action both equal the plain return."""
+
+    # ---- the paper's learning rates (Section 6) ----
+    q_lr: float = 0.01
+    """eta_Q of Eq. 11 (paper: 0.01)."""
+    reward_lr: float = 0.01
+    """eta_r of Eq. 14 (paper: 0.01)."""
+    policy_lr: float = 1e-3
+    """eta_pi of Eq. 13, the optimisation-difficulty knob (paper: 1e-2, 1e-3, 1e-4)."""
+    gamma: float = 1.0
+    """Discount (paper: 1)."""
+    alpha: float = 1.0
+    """Entropy weight in the SAC target and the policy objective (paper: 1)."""
+    alpha_expert: float = 1.0
+    """Entropy weight inside V_EQB (Eq. 6); the toy's Eq. 10 uses 1, as does Appendix C."""
+
+    # ---- the loop (open: the paper gives n but not its value) ----
+    iterations: int = 300
+    """Open. Outer iterations (the x-axis of the paper's figures)."""
+    sac_updates: int = 10
+    """Open. n, SAC updates (one Q and one policy update each) per reward update."""
+    batch_size: int = 100
+    """Open. Transitions per SAC update; 100 is f-IRL's and Spinning Up's SAC batch."""
+    rollouts: int = 10
+    """Open. Learner episodes collected per iteration with the current policy: the learner pairs
+    of the reward update and the new transitions of the replay buffer (f-IRL uses 10 fresh
+    trajectories per reward update). The replay buffer keeps every transition (never reset),
+    like f-IRL's 1e6-transition buffer, and rewards are relabelled with r at sampling time."""
+    expert_fraction: float = 0.5
+    """Share of expert transitions in an ERB batch (Algorithm 1; the paper's default 0.5)."""
+
+    # ---- initial values (open) ----
+    init_q: float = 0.0
+    """Open. Initial Q(s, a) everywhere."""
+    init_reward: float = 0.0
+    """Open. Initial r(s, a) everywhere."""
+    init_logit: float = 0.0
+    """Open. Initial policy logits v_pi: 0 gives the uniform policy, an unbiased explorer."""
+
+    # ---- choices that decide the outcome (open) ----
+    reward_weighting: str = "per_trajectory"
+    """Open. Eq. 14 as Algorithm 1's gradient E_{B_E}[grad r] - E_{B_L}[grad r], with each side
+    averaged over its trajectories: an expert pair gains eta_r per demonstration, a learner pair
+    loses eta_r times its visits per rollout. It is Eq. 14 literally when one learner rollout is
+    compared with one demonstration, and it stays balanced with many rollouts. Alternatives:
+    ``indicator`` (Eq. 14 on the sets of pairs: +eta_r if expert, -eta_r if visited by the learner,
+    so both when both) and ``count`` (every visit counts eta_r: with many rollouts the learner
+    side dominates)."""
+    policy_on_expert_states: bool = True
+    """Open. Update the policy at the expert states of an ERB batch too: Algorithm 1 updates the
+    critic and the actor on the whole mixed batch B_P = B_E u B_P."""
+    step_normalisation: str = "sum"
+    """Open. How the per-transition steps of Eq. 11 and Eq. 13 combine in a batch: ``sum`` applies
+    each sampled transition's update as written (a state sampled k times gets k steps),
+    ``distinct`` gives each distinct (s, a) (Q) or s (policy) one step with the mean target or
+    gradient, ``mean`` divides every step by the batch size (autograd on a mean loss). Eq. 11
+    and 13 are written per transition, hence ``sum``."""
+    eqb_entropy: str = "dropped"
+    """Open. ``dropped``: V_EQB of Eq. 6/10 as the paper uses it; ``kept``: the appendix closed
+    form before the -alpha log pi terms are removed."""
+
+    # ---- evaluation ----
+    eval_episodes: int = 100
+    """Open. Monte-Carlo episodes per evaluation where the return is not exact (with the parent
+    action); elsewhere the expected return is exact: sum over path levels of the product of
+    the (shaky) leftmost-action probabilities."""
+
+    # ---- the figure grid of ``python -m toytree figures`` ----
+    grid_branchings: tuple[int, ...] = (10, 15)
+    """Rows of the tree figure (the paper's Figure 3)."""
+    grid_policy_lrs: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
+    """Columns of the tree figure."""
+    shaky_probability: float = 0.2
+    """shaky in the shaky-hands figure (Section 4.1: 20%)."""
+    shaky_policy_lr: float = 1e-2
+    """Open. eta_pi in the shaky-hands figure. That experiment is about covariate shift, not the
+    optimiser, so it uses the grid's easiest setting, where the policy follows Q well."""
+    seeds: int = 5
+    """Seeds per configuration (the paper: 5)."""
+
+    def __post_init__(self) -> None:
+        check_config(self)
+
+    @property
+    def resolved_horizon(self) -> int:
+        return 2 * self.depth if self.horizon is None else self.horizon
+
+    def with_(self, **changes) -> ToyConfig:
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
+
+
+def check_config(c: ToyConfig) -> None:
+    """Raise ``ValueError`` with a one-line message for any knob out of range."""
+    check_tree_knobs(c.branching, c.depth, c.shaky, c.resolved_horizon)
+    for name in ("q_lr", "reward_lr", "policy_lr", "gamma", "shaky_policy_lr"):
+        value = getattr(c, name)
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name.replace('_', '-')} must be a finite number >= 0, got {value}")
+    for name in ("alpha", "alpha_expert"):
+        if not (math.isfinite(getattr(c, name)) and getattr(c, name) > 0):
+            raise ValueError(f"{name.replace('_', '-')} must be > 0, got {getattr(c, name)}")
+    for name in ("iterations", "sac_updates", "batch_size", "rollouts", "eval_episodes", "seeds"):
+        value = getattr(c, name)
+        if int(value) != value or value < 1:
+            raise ValueError(f"{name.replace('_', '-')} must be an integer >= 1, got {value}")
+    if not 0.0 <= c.expert_fraction <= 1.0:
+        raise ValueError(f"expert-fraction must be in [0, 1], got {c.expert_fraction}")
+    if not 0.0 <= c.shaky_probability < 1.0:
+        raise ValueError(f"shaky-probability must be in [0, 1), got {c.shaky_probability}")
+    for name, allowed in (
+        ("reward_weighting", REWARD_WEIGHTINGS),
+        ("step_normalisation", STEP_NORMALISATIONS),
+        ("eqb_entropy", EQB_ENTROPY),
+        ("parent_return", PARENT_RETURNS),
+    ):
+        if getattr(c, name) not in allowed:
+            value, choices = getattr(c, name), ", ".join(allowed)
+            raise ValueError(f"{name.replace('_', '-')} must be one of {choices}, got {value!r}")
+    for value in (c.init_q, c.init_reward, c.init_logit):
+        if not math.isfinite(value):
+            raise ValueError(f"initial values must be finite, got {value}")
+
+
+def check_method(method: str) -> None:
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
+
+
+def field_names() -> list[str]:
+    return [f.name for f in fields(ToyConfig)]
