@@ -55,6 +55,28 @@ def _irl(args: argparse.Namespace) -> None:
     print(f"irl run in {run.path}")
 
 
+SWEEP_GRID = ("env", "seed", "objective", "bootstrap", "demos", "out")
+
+
+def _sweep(args: argparse.Namespace) -> None:
+    from mujoco_exp.sweep import make_tasks, parse_methods, sweep
+
+    base = from_arguments(args, IRLConfig)
+    seeds = [int(s) for s in args.seeds.split(",")]
+    tasks = make_tasks(base, args.envs.split(","), parse_methods(args.methods), seeds,
+                       args.demos, args.out)
+    errors = sweep(tasks, args.backend, args.jobs)
+    if errors:
+        raise UserError(f"{len(errors)} of {len(tasks)} runs failed; first: {errors[0]}")
+    print(f"{len(tasks)} runs in {args.out}")
+
+
+def _report(args: argparse.Namespace) -> None:
+    from mujoco_exp.report import report
+
+    print(report(args.runs, args.out, args.expert_return))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m mujoco_exp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -67,6 +89,24 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("irl", help="MaxEntIRL / f-IRL with ERB and EQB (resumable)")
     add_arguments(p, IRLConfig)
     p.set_defaults(func=_irl)
+    p = sub.add_parser("sweep", help="env x method x seed IRL runs in parallel processes")
+    p.add_argument("--envs", default="Hopper-v5", help="comma-separated env ids")
+    p.add_argument("--methods", default="maxentirl:none,maxentirl:erb,maxentirl:erb+eqb",
+                   help="comma-separated OBJECTIVE:BOOTSTRAP pairs")
+    p.add_argument("--seeds", default="0,1,2", help="comma-separated seeds")
+    p.add_argument("--demos", default="experts/{env}/demos.npz",
+                   help="demonstrations; {env} is replaced by the env id")
+    p.add_argument("--out", default="runs/sweep", help="root of the run folders")
+    p.add_argument("--jobs", type=int, default=0, help="parallel runs (0: the core count)")
+    p.add_argument("--backend", default="local", help="execution backend: local")
+    add_arguments(p, IRLConfig, exclude=SWEEP_GRID)
+    p.set_defaults(func=_sweep)
+    p = sub.add_parser("report", help="curves and iterations-to-X%% tables of IRL runs")
+    p.add_argument("runs", nargs="+", help="run folders, or folders holding run folders")
+    p.add_argument("--out", default="results/mujoco/report", help="folder of figures + table")
+    p.add_argument("--expert-return", type=float, default=None,
+                   help="deterministic expert return (default: read from the demos' .json)")
+    p.set_defaults(func=_report)
     return parser
 
 

@@ -130,9 +130,12 @@ def validate(config: SACConfig | DemosConfig) -> None:
         raise ValueError("--out is required")
 
 
-def add_arguments(parser: argparse.ArgumentParser, config_type: type) -> None:
-    """One ``--flag`` per dataclass field, with the field's help and default."""
+def add_arguments(parser: argparse.ArgumentParser, config_type: type,
+                  exclude: tuple[str, ...] = ()) -> None:
+    """One ``--flag`` per dataclass field (but ``exclude``), with the field's help and default."""
     for f in dataclasses.fields(config_type):
+        if f.name in exclude:
+            continue
         flag = "--" + f.name.replace("_", "-")
         if f.type in ("bool", bool):
             parser.add_argument(flag, action="store_true", help=f.metadata["help"])
@@ -143,4 +146,6 @@ def add_arguments(parser: argparse.ArgumentParser, config_type: type) -> None:
 
 
 def from_arguments(args: argparse.Namespace, config_type: type) -> Any:
-    return config_type(**{f.name: getattr(args, f.name) for f in dataclasses.fields(config_type)})
+    """The config from parsed flags; excluded fields keep their defaults."""
+    fields = dataclasses.fields(config_type)
+    return config_type(**{f.name: getattr(args, f.name) for f in fields if hasattr(args, f.name)})

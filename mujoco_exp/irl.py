@@ -157,7 +157,7 @@ class IRLRun:
         self.reward_optimizer.zero_grad(set_to_none=True)
         loss.backward()
         self.reward_optimizer.step()
-        return float(loss), disc_loss
+        return float(loss.detach()), disc_loss
 
     def state_dict(self) -> dict:
         return {"learner": self.learner.state_dict(), "reward": self.reward.state_dict(),

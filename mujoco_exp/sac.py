@@ -84,22 +84,9 @@ class SAC:
         ``batch`` holds obs, act, rew, next_obs, done (1 only on termination) and, for EQB,
         ``use_eqb`` (a boolean mask, True only on a leading block of rows) and ``next_act_expert``.
         """
-        o, a, r, o2, d = (batch[k] for k in ("obs", "act", "rew", "next_obs", "done"))
+        o, a = batch["obs"], batch["act"]
         alpha = self.log_alpha.detach().exp()
-        use_eqb = batch.get("use_eqb")
-        n_eqb = int(use_eqb.sum()) if use_eqb is not None else 0
-        with torch.no_grad():
-            a2, logp_a2 = self.actor(o2)
-            # One target-critic call evaluates Q_m at (s', a~') for all rows and at
-            # (s', a'_E) for the EQB rows (they lead the batch).
-            q_targ = self.critic_targ(torch.cat([o2, o2[:n_eqb]]),
-                                      torch.cat([a2, batch["next_act_expert"][:n_eqb]]
-                                                if n_eqb else [a2])).min(0).values
-            q_pi_targ = q_targ[: len(o)]
-            q_expert_targ = torch.cat([q_targ[len(o):], q_pi_targ[n_eqb:]])
-            mask = use_eqb if use_eqb is not None else torch.zeros_like(d, dtype=torch.bool)
-            backup = bootstrapped_target(r, d, q_pi_targ, logp_a2, q_expert_targ, mask,
-                                         self.gamma, alpha, self.alpha_expert)
+        backup, q_pi_targ, q_expert_targ, n_eqb = self.critic_target(batch)
 
         q = self.critic(o, a)
         loss_q = ((q - backup) ** 2).mean(1).sum()
@@ -131,6 +118,29 @@ class SAC:
             info.eqb_weight = (1 - eqb_mixing_weight(q_e, q_p, self.alpha_expert)).mean()
             info.eqb_gap = (q_e - q_p).mean()
         return info
+
+    @torch.no_grad()
+    def critic_target(self, batch: dict[str, torch.Tensor]
+                      ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
+        """(target, Q_m(s', a~'), Q_m(s', a'_E), number of EQB rows) of ``update``'s critic step.
+
+        Q_m(s', a'_E) is evaluated on the EQB rows only; elsewhere it is filled with
+        Q_m(s', a~') (ignored by ``bootstrapped_target``).
+        """
+        o2, r, d = batch["next_obs"], batch["rew"], batch["done"]
+        use_eqb = batch.get("use_eqb")
+        n_eqb = int(use_eqb.sum()) if use_eqb is not None else 0
+        a2, logp_a2 = self.actor(o2)
+        # One target-critic call evaluates Q_m at (s', a~') for all rows and at (s', a'_E)
+        # for the EQB rows (they lead the batch).
+        inputs = [a2, batch["next_act_expert"][:n_eqb]] if n_eqb else [a2]
+        q_targ = self.critic_targ(torch.cat([o2, o2[:n_eqb]]), torch.cat(inputs)).min(0).values
+        q_pi_targ = q_targ[: len(o2)]
+        q_expert_targ = torch.cat([q_targ[len(o2):], q_pi_targ[n_eqb:]])
+        mask = use_eqb if use_eqb is not None else torch.zeros_like(d, dtype=torch.bool)
+        backup = bootstrapped_target(r, d, q_pi_targ, logp_a2, q_expert_targ, mask, self.gamma,
+                                     self.log_alpha.exp(), self.alpha_expert)
+        return backup, q_pi_targ, q_expert_targ, n_eqb
 
     def state_dict(self) -> dict:
         return {

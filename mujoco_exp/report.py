@@ -1,0 +1,182 @@
+"""``report RUN_DIR...``: curves and the paper's iterations-to-X% tables (Tables 2-4).
+
+Runs are grouped by env and method (objective, bootstrap and, for ERB, the expert fraction).
+For a group, the iterations to reach a level L (50, 70, 90% of the deterministic expert
+return) is the first iteration at which the *mean over seeds* of the deterministic return
+reaches L (the paper's curves are seed means); a group that never reaches L counts as
+"> its last iteration". Its spread: each seed's own first iteration at L, and, with at least
+``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mujoco_exp.demos import expert_return
+from mujoco_exp.runs import UserError
+
+LEVELS = (0.5, 0.7, 0.9)
+MIN_SEEDS_FOR_CI = 5
+BASELINE = "none"
+
+
+@dataclass
+class Group:
+    env: str
+    method: str
+    bootstrap: str
+    seeds: list[int]
+    det: np.ndarray  # (seeds, iterations), cut to the shortest run
+    stoch: np.ndarray
+    expert: float
+
+
+def find_runs(paths: list[str]) -> list[Path]:
+    """IRL run folders among ``paths`` (each a run folder or a folder holding run folders)."""
+    runs = []
+    for p in map(Path, paths):
+        if not p.exists():
+            raise UserError(f"{p} does not exist")
+        for cfg in sorted([p / "config.json"] if (p / "config.json").exists()
+                          else p.rglob("config.json")):
+            if json.loads(cfg.read_text()).get("kind") == "irl":
+                runs.append(cfg.parent)
+    if not runs:
+        raise UserError(f"no IRL run folders under {' '.join(paths)}")
+    return runs
+
+
+def method_name(config: dict) -> str:
+    name = f"{config['objective']}/{config['bootstrap']}"
+    if config["bootstrap"] != "none" and config["expert_fraction"] != 0.5:
+        name += f"@{config['expert_fraction']:g}"
+    return name
+
+
+def load_groups(paths: list[str], expert_override: float | None = None) -> list[Group]:
+    found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
+    for run in find_runs(paths):
+        config = json.loads((run / "config.json").read_text())
+        with open(run / "metrics.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        if rows:
+            found.setdefault((config["env"], method_name(config)), []).append(
+                (config["seed"], config, rows))
+    groups = []
+    order = {"none": 0, "erb": 1, "erb+eqb": 2}
+    for (env, method), members in sorted(found.items(), key=lambda kv: (
+            kv[0][0], kv[0][1].split("/")[0], order[kv[1][0][1]["bootstrap"]], kv[0][1])):
+        expert = expert_override if expert_override is not None else expert_return(
+            members[0][1]["demos"])
+        if expert is None:
+            raise UserError(f"no expert return for {env}: pass --expert-return")
+        n = min(len(rows) for _, _, rows in members)
+        curves = {k: np.array([[float(r[f"{k}_return_mean"]) for r in rows[:n]]
+                               for _, _, rows in members]) for k in ("det", "stoch")}
+        groups.append(Group(env, method, members[0][1]["bootstrap"],
+                            [s for s, _, _ in members], curves["det"], curves["stoch"], expert))
+    return groups
+
+
+def first_reach(curve: np.ndarray, level: float) -> int | None:
+    """1-based first iteration with curve >= level, or None when never reached."""
+    hits = np.flatnonzero(curve >= level)
+    return int(hits[0]) + 1 if len(hits) else None
+
+
+def bootstrap_interval(det: np.ndarray, level: float, rng: np.random.Generator,
+                       n_boot: int = 2000) -> tuple[float, float]:
+    """95% interval of the mean-curve crossing over seeds resampled with replacement
+    (a resample that never reaches the level counts as last iteration + 1)."""
+    last = det.shape[1]
+    picks = rng.integers(0, len(det), (n_boot, len(det)))
+    crossings = [first_reach(det[p].mean(0), level) or last + 1 for p in picks]
+    lo, hi = np.percentile(crossings, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def fmt_iters(value: int | None, last: int) -> str:
+    return str(value) if value is not None else f"> {last}"
+
+
+def speedup(base: int | None, base_last: int, ours: int | None, our_last: int) -> str:
+    if ours is None:
+        return "n/a" if base is None else f"< {base / our_last:.2f}x"
+    if base is None:
+        return f"> {base_last / ours:.2f}x"
+    return f"{base / ours:.2f}x"
+
+
+def table(groups: list[Group], level: float, seed: int = 0) -> list[str]:
+    """Markdown table rows for one level: iterations, spread and speed-up over ``none``."""
+    rng = np.random.default_rng(seed)
+    lines = [f"### Iterations to {level:.0%} of the deterministic expert return",
+             "", "| env | method | seeds | iterations | per seed | 95% CI | speed-up vs none |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for g in groups:
+        last = g.det.shape[1]
+        ours = first_reach(g.det.mean(0), level * g.expert)
+        base = next((b for b in groups if b.env == g.env and b.bootstrap == BASELINE
+                     and b.method.split("/")[0] == g.method.split("/")[0]), None)
+        per_seed = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
+        ci = "-"
+        if len(g.seeds) >= MIN_SEEDS_FOR_CI:
+            lo, hi = bootstrap_interval(g.det, level * g.expert, rng)
+            ci = f"[{lo:.0f}, {hi:.0f}]" + (" (censored)" if hi > last else "")
+        up = "-"
+        if base is not None and base is not g:
+            b_last = base.det.shape[1]
+            up = speedup(first_reach(base.det.mean(0), level * g.expert), b_last, ours, last)
+        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {fmt_iters(ours, last)} | "
+                     f"{per_seed} | {ci} | {up} |")
+    return lines
+
+
+def plot(groups: list[Group], out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for env in sorted({g.env for g in groups}):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+        for ax, kind in zip(axes, ("det", "stoch"), strict=True):
+            for g in (g for g in groups if g.env == env):
+                curves = getattr(g, kind)
+                x = np.arange(1, curves.shape[1] + 1)
+                mean, std = curves.mean(0), curves.std(0)
+                ax.plot(x, mean, label=f"{g.method} ({len(g.seeds)} seeds)")
+                ax.fill_between(x, mean - std, mean + std, alpha=0.2)
+            expert = next(g.expert for g in groups if g.env == env)
+            ax.axhline(expert, color="k", ls="--", lw=1, label="expert (deterministic)")
+            ax.set_title(f"{env}: {'deterministic' if kind == 'det' else 'stochastic'} return")
+            ax.set_xlabel("iteration (5000 SAC env steps each)")
+        axes[0].set_ylabel("return")
+        axes[0].legend(fontsize=8)
+        fig.tight_layout()
+        path = out / f"{env}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def report(paths: list[str], out: str, expert_override: float | None = None) -> str:
+    groups = load_groups(paths, expert_override)
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    lines = ["Expert returns (deterministic): " + ", ".join(
+        sorted({f"{g.env} {g.expert:.1f}" for g in groups})), ""]
+    for level in LEVELS:
+        lines += table(groups, level) + [""]
+    text = "\n".join(lines)
+    (out_dir / "report.md").write_text(text)
+    for path in plot(groups, out_dir):
+        text += f"\nfigure: {path}"
+    return text
