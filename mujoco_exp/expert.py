@@ -35,8 +35,8 @@ def save_actor(run: RunDir, learner: Learner) -> None:
 
 def train_expert(config: ExpertConfig) -> RunDir:
     torch.set_num_threads(1)
+    learner = Learner(config)  # checks the env before the run folder is touched
     run = RunDir(config.out, config, kind="expert", budget="steps")
-    learner = Learner(config)
     state = run.load()
     elapsed, last_checkpoint = 0.0, 0
     if state is not None:

@@ -67,5 +67,5 @@ def train_discriminator(disc: Discriminator, optimizer: torch.optim.Optimizer,
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
-        total += float(loss)
+        total += float(loss.detach())
     return total / steps

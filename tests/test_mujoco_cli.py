@@ -1,0 +1,136 @@
+"""Bad inputs end with one line and exit code 2; ``report`` on synthetic metrics."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mujoco_exp.cli import main
+from mujoco_exp.config import DemosConfig, ExpertConfig
+from mujoco_exp.demos import record_demos
+from mujoco_exp.expert import train_expert
+from mujoco_exp.irl import IRLRun
+from mujoco_exp.report import load_groups, report
+
+ENV = "InvertedPendulum-v5"
+TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--random-steps",
+        "20", "--batch-size", "16", "--hidden", "16", "--learner-episodes", "1", "--horizon",
+        "10", "--eval-episodes", "1"]
+
+
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory):
+    root = tmp_path_factory.mktemp("cli")
+    train_expert(ExpertConfig(env=ENV, steps=40, random_steps=40, hidden=16, eval_every=40,
+                              eval_episodes=1, out=str(root / "expert")))
+    path = root / "demos.npz"
+    record_demos(DemosConfig(expert=str(root / "expert" / "actor.pt"), episodes=2,
+                             eval_episodes=1, out=str(path)))
+    return path
+
+
+def fails_with(capsys, argv: list[str], needle: str) -> None:
+    """Exit code 2 and one error line, the last on stderr (a progress bar may precede it)."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "Traceback" not in err
+    assert [line for line in err.splitlines() if "error" in line] == [err.splitlines()[-1]]
+    assert needle in err.splitlines()[-1], err
+
+
+def irl_args(demos, out, *extra):
+    return ["irl", "--env", ENV, "--demos", str(demos), "--out", str(out), *TINY, *extra]
+
+
+def test_bad_knobs_and_files(demos, tmp_path, capsys):
+    out = tmp_path / "run"
+    fails_with(capsys, irl_args(demos, out, "--expert-fraction", "1.5"), "--expert-fraction")
+    fails_with(capsys, irl_args(demos, out, "--expert-fraction", "-0.1"), "--expert-fraction")
+    fails_with(capsys, irl_args(demos, out, "--alpha", "0"), "--alpha must be positive")
+    fails_with(capsys, irl_args(demos, out, "--alpha-expert", "-1"), "--alpha-expert")
+    fails_with(capsys, irl_args(demos, out, "--env", "NoSuchEnv-v0"), "unknown env id")
+    fails_with(capsys, irl_args(tmp_path / "missing.npz", out), "not found")
+    (tmp_path / "corrupt.npz").write_bytes(b"not a zip file")
+    fails_with(capsys, irl_args(tmp_path / "corrupt.npz", out), "corrupt")
+    with np.load(demos) as f:
+        np.savez(tmp_path / "partial.npz", obs=f["obs"], actions=f["actions"])
+    fails_with(capsys, irl_args(tmp_path / "partial.npz", out), "lack the field")
+    fails_with(capsys, irl_args(demos, out, "--env", "Hopper-v5"), "dims 4/1, but Hopper-v5")
+    fails_with(capsys, irl_args(demos, out, "--expert-episodes", "9"), "9 requested")
+    fails_with(capsys, ["demos", "--expert", str(tmp_path / "none.pt"), "--out",
+                        str(tmp_path / "d.npz")], "not found")
+    fails_with(capsys, ["report", str(tmp_path / "nothing")], "does not exist")
+    fails_with(capsys, ["sweep", "--methods", "maxentirl:bogus", "--demos", str(demos)],
+               "bad method")
+    for argv in (irl_args(demos, out, "--objective", "bogus"), ["train-expert", "--steps", "x"]):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_run_folder_with_other_config_is_refused(demos, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(irl_args(demos, out)) == 0
+    capsys.readouterr()
+    before = (out / "metrics.csv").read_bytes()
+    fails_with(capsys, irl_args(demos, out, "--lr", "0.01"), "different config (differs in: lr)")
+    assert (out / "metrics.csv").read_bytes() == before
+
+
+def test_nan_stops_and_keeps_last_good_checkpoint(demos, tmp_path, capsys, monkeypatch):
+    out = tmp_path / "run"
+    assert main(irl_args(demos, out)) == 0
+    checkpoint = (out / "checkpoint.pt").read_bytes()
+    monkeypatch.setattr(IRLRun, "update_reward", lambda self, trajs: (float("nan"), 0.0))
+    capsys.readouterr()
+    fails_with(capsys, irl_args(demos, out, "--iterations", "2"), "diverged (reward_loss")
+    assert (out / "checkpoint.pt").read_bytes() == checkpoint
+    assert len((out / "metrics.csv").read_text().splitlines()) == 2  # header + iteration 1
+
+
+def test_cli_process_exit_code():
+    proc = subprocess.run([sys.executable, "-m", "mujoco_exp", "train-expert", "--env",
+                           "NoSuchEnv-v0", "--out", "/tmp/never-written"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().startswith("error: unknown env id 'NoSuchEnv-v0'")
+    assert "Traceback" not in proc.stderr
+
+
+def synthetic_run(root: Path, bootstrap: str, seed: int, det: list[float]) -> None:
+    run = root / f"{bootstrap}_s{seed}"
+    run.mkdir(parents=True)
+    config = {"kind": "irl", "env": "Toy-v0", "objective": "maxentirl", "bootstrap": bootstrap,
+              "expert_fraction": 0.5, "seed": seed, "demos": "none.npz"}
+    (run / "config.json").write_text(json.dumps(config))
+    with open(run / "metrics.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["iteration", "det_return_mean", "stoch_return_mean"])
+        for i, v in enumerate(det, 1):
+            w.writerow([i, v, v / 2])
+
+
+def test_report_iterations_to_levels(tmp_path):
+    x = np.arange(1, 9)
+    for seed, offset in enumerate([-5, 0, 5]):  # mean curve 10 i; per seed 10 i - 5, ...
+        synthetic_run(tmp_path, "none", seed, list(10 * x + offset))
+        synthetic_run(tmp_path, "erb+eqb", seed, list(30 * x + offset))
+    for seed in range(5):
+        synthetic_run(tmp_path, "erb", seed, list(20 * x))
+    groups = load_groups([str(tmp_path)], expert_override=100.0)
+    assert [g.method for g in groups] == ["maxentirl/none", "maxentirl/erb", "maxentirl/erb+eqb"]
+    text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
+    tables = text.split("### ")[1:]
+    # 50%: none at 5 (per seed 6, 5, 5), erb at 3, erb+eqb at 2 (30 i - 5 >= 50 at i = 2)
+    assert "| maxentirl/none | 3 | 5 | 6, 5, 5 | - | - |" in tables[0]
+    assert "| maxentirl/erb | 5 | 3 | 3, 3, 3, 3, 3 | [3, 3] | 1.67x |" in tables[0]
+    assert "| maxentirl/erb+eqb | 3 | 2 | 2, 2, 2 | - | 2.50x |" in tables[0]
+    # 90%: none never (its mean tops out at 80): "> 8"; erb+eqb at 3 -> speed-up > 8/3
+    assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | - | - |" in tables[2]
+    assert "| maxentirl/erb+eqb | 3 | 3 | 4, 3, 3 | - | > 2.67x |" in tables[2]
+    assert (tmp_path / "out" / "Toy-v0.png").exists()

@@ -1,0 +1,154 @@
+"""IRL loop on InvertedPendulum-v5 with tiny budgets: every objective x bootstrap end to end,
+ERB batch composition, reward relabelling, demos schema, resume after interruptions."""
+
+import csv
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import mujoco_exp.demos
+from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
+from mujoco_exp.demos import FIELDS, record_demos
+from mujoco_exp.expert import load_actor_file, train_expert
+from mujoco_exp.irl import IRLRun, run_irl
+
+ENV = "InvertedPendulum-v5"
+TIMING = {"sac_s", "iteration_s"}
+
+
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory):
+    """A barely trained expert's demonstrations (their quality does not matter here)."""
+    root = tmp_path_factory.mktemp("expert")
+    train_expert(ExpertConfig(env=ENV, steps=150, random_steps=100, hidden=16, eval_every=150,
+                              eval_episodes=1, out=str(root / "expert")))
+    path = root / "demos.npz"
+    record_demos(DemosConfig(expert=str(root / "expert" / "actor.pt"), episodes=4,
+                             eval_episodes=1, out=str(path)))
+    return str(path)
+
+
+def tiny(demos: str, out: Path, **kw) -> IRLConfig:
+    base = dict(env=ENV, demos=demos, expert_episodes=2, iterations=1, sac_steps=120,
+                random_steps=60, batch_size=32, hidden=32, learner_episodes=2, horizon=30,
+                eval_episodes=1, disc_steps=3, disc_batch=16, out=str(out))
+    return IRLConfig(**{**base, **kw})
+
+
+def rows(run_dir) -> list[dict]:
+    with open(Path(run_dir) / "metrics.csv", newline="") as f:
+        return [{k: v for k, v in r.items() if k not in TIMING} for r in csv.DictReader(f)]
+
+
+@pytest.mark.parametrize("objective", OBJECTIVES)
+@pytest.mark.parametrize("bootstrap", ["none", "erb", "erb+eqb"])
+def test_end_to_end(demos, tmp_path, objective, bootstrap):
+    run = run_irl(tiny(demos, tmp_path / "run", objective=objective, bootstrap=bootstrap),
+                  progress=False)
+    (row,) = rows(run.path)
+    assert int(row["env_steps"]) == 120
+    assert np.isfinite(float(row["det_return_mean"])) and float(row["det_return_mean"]) >= 1
+    assert np.isfinite(float(row["disc_loss"])) == (objective != "maxentirl")
+    assert np.isfinite(float(row["eqb_expert_weight"])) == (bootstrap == "erb+eqb")
+    if bootstrap == "erb+eqb":
+        assert 0.0 < float(row["eqb_expert_weight"]) < 1.0
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.25, 0.5, 1.0])
+def test_erb_batch_has_exact_expert_fraction_and_relabelled_rewards(demos, tmp_path, fraction):
+    irl = IRLRun(tiny(demos, tmp_path, bootstrap="erb+eqb", expert_fraction=fraction,
+                      batch_size=100))
+    irl.learner.run(80, irl.learner.uniform_batch)  # random steps only: fills the buffer
+    with torch.no_grad():
+        irl.reward.net[-1].bias.fill_(0.37)  # a reward unlike the stored true ones
+    batch = irl.sac_batch()
+    n_expert = round(100 * fraction)
+    expert_obs = {tuple(o) for o in irl.expert["obs"]}
+    from_expert = np.array([tuple(o) in expert_obs for o in batch["obs"].numpy()])
+    assert from_expert[:n_expert].all() and not from_expert[n_expert:].any()
+    # EQB on exactly the expert rows that have a next expert action (all but terminations)
+    expected = np.arange(100) < n_expert
+    expected[:n_expert] &= batch["done"][:n_expert].numpy() == 0
+    np.testing.assert_array_equal(batch["use_eqb"].numpy(), expected)
+    with torch.no_grad():
+        np.testing.assert_allclose(batch["rew"].numpy(), irl.reward(batch["obs"]).numpy())
+    assert not np.allclose(batch["rew"].numpy(), 1.0)  # the stored true reward is 1 per step
+
+
+def test_demos_schema(demos, monkeypatch, tmp_path):
+    with np.load(demos) as f:
+        d = {k: f[k] for k in f.files}
+    assert set(d) == set(FIELDS)
+    same_episode = d["episode"][1:] == d["episode"][:-1]
+    np.testing.assert_array_equal(d["next_actions"][:-1][same_episode],
+                                  d["actions"][1:][same_episode])
+    np.testing.assert_array_equal(d["next_obs"][:-1][same_episode], d["obs"][1:][same_episode])
+    np.testing.assert_array_equal(d["has_next_action"], ~d["terminated"])
+    # With a 5-step time limit episodes truncate: the expert's action at s' is recorded.
+    monkeypatch.setattr(mujoco_exp.demos, "make_env",
+                        lambda env_id: gym.make(env_id, max_episode_steps=5))
+    actor_path = str(Path(demos).parent / "expert" / "actor.pt")
+    record_demos(DemosConfig(expert=actor_path, episodes=3, eval_episodes=1,
+                             out=str(tmp_path / "t.npz")))
+    with np.load(tmp_path / "t.npz") as f:
+        t = {k: f[k] for k in f.files}
+    _, actor = load_actor_file(actor_path)
+    rows_truncated = np.flatnonzero(t["truncated"])
+    assert len(rows_truncated) >= 1 and t["has_next_action"][rows_truncated].all()
+    for i in rows_truncated:
+        np.testing.assert_allclose(t["next_actions"][i], actor(t["next_obs"][i], None))
+
+
+def test_resume_after_interruption_mid_iteration(demos, tmp_path, monkeypatch):
+    config = tiny(demos, tmp_path / "a", iterations=3, bootstrap="erb+eqb")
+    reference = rows(run_irl(config, progress=False).path)
+    interrupted = dataclasses.replace(config, out=str(tmp_path / "b"))
+    calls = {"n": 0}
+    original = IRLRun.update_reward
+
+    def update_then_die(self, trajs):
+        calls["n"] += 1
+        if calls["n"] == 2:  # during iteration 2, after its SAC phase
+            raise KeyboardInterrupt
+        return original(self, trajs)
+
+    monkeypatch.setattr(IRLRun, "update_reward", update_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        run_irl(interrupted, progress=False)
+    assert len(rows(tmp_path / "b")) == 1
+    monkeypatch.setattr(IRLRun, "update_reward", original)
+    assert rows(run_irl(interrupted, progress=False).path) == reference
+    # the iteration budget may grow: the run continues where it stopped
+    longer = rows(run_irl(dataclasses.replace(interrupted, iterations=4), progress=False).path)
+    assert longer[:3] == reference and len(longer) == 4
+
+
+def test_kill_9_then_same_command_resumes(demos, tmp_path):
+    out = tmp_path / "k"
+    args = [sys.executable, "-m", "mujoco_exp", "irl", "--env", ENV, "--demos", demos,
+            "--expert-episodes", "2", "--iterations", "3", "--sac-steps", "300",
+            "--random-steps", "60", "--batch-size", "32", "--hidden", "32",
+            "--learner-episodes", "2", "--horizon", "30", "--eval-episodes", "1",
+            "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out / "checkpoint.pt").exists():
+        time.sleep(0.05)
+    time.sleep(0.3)  # inside iteration 2
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len(rows(out))
+    assert done_before < 3
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    reference = run_irl(tiny(demos, tmp_path / "ref", iterations=3, sac_steps=300),
+                        progress=False)
+    assert rows(out) == rows(reference.path)
