@@ -83,8 +83,9 @@ def record_demos(config: DemosConfig) -> dict:
         "actions": "stochastic" if config.stochastic else "deterministic (tanh of the mean)",
         "demo_return_mean": float(np.mean(returns)), "demo_return_std": float(np.std(returns)),
         "eval_episodes": config.eval_episodes, **{f"expert_{k}": v for k, v in evaluation.items()},
-        "expert_training_steps": int(saved["total_steps"]), "expert_seed": saved.get("seed"),
-        "expert_actor": str(config.expert), "seed": config.seed, "versions": package_versions(),
+        "expert_training_steps": int(saved["total_steps"]), "expert_actor": str(config.expert),
+        "expert_training_config": _training_config(config.expert), "seed": config.seed,
+        "versions": package_versions(),
     }
     out = Path(config.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -93,6 +94,12 @@ def record_demos(config: DemosConfig) -> dict:
     atomic_write_bytes(out, buf.getvalue())
     atomic_write_json(out.with_suffix(".json"), meta)
     return meta
+
+
+def _training_config(actor_path: str) -> dict | None:
+    """The train-expert config.json beside an actor.pt (seed, hyperparameters), if present."""
+    path = Path(actor_path).parent / "config.json"
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]:
