@@ -1,0 +1,111 @@
+"""Wall time of one Hopper-v5 IRL iteration (f-IRL settings, maxentirl, erb+eqb), by phase.
+
+Runs real iterations of ``mujoco_exp.irl.IRLRun`` and times: the SAC phase (5000 env steps,
+5000 updates) split into updates, batch building (ERB sampling + reward relabelling) and
+acting + simulation; the 10 learner trajectories; the reward step; the evaluation. A weak
+learner falls early, so its trajectories and evaluation episodes take fewer env steps than a
+good one's: the script also prints the iteration time extrapolated to trajectories that run
+all 1000 steps (10k rollout steps), from the measured cost per rollout step.
+
+    python benchmarks/mujoco_irl_iteration.py [--demos experts/Hopper-v5/demos.npz]
+                                              [--iterations 1] [--eval-episodes 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+
+import mujoco_exp.irl as irl_module
+from mujoco_exp import envs
+from mujoco_exp.config import IRLConfig
+from mujoco_exp.irl import IRLRun
+
+
+class Timer:
+    """Accumulates the wall time of calls to a wrapped function, and env steps made in them."""
+
+    def __init__(self):
+        self.seconds, self.steps = 0.0, 0
+
+    def wrap(self, fn, phase: dict | None = None):
+        def timed(*args, **kw):
+            if phase is not None:
+                phase["timer"] = self
+            start = time.perf_counter()
+            try:
+                return fn(*args, **kw)
+            finally:
+                self.seconds += time.perf_counter() - start
+        return timed
+
+
+def demos_path(requested: str, tmp: Path) -> str:
+    if Path(requested).exists():
+        return requested
+    from mujoco_exp.config import DemosConfig
+    from mujoco_exp.demos import record_demos
+
+    actor = Path("experts/Hopper-v5/train/actor.pt")
+    if not actor.exists():
+        raise SystemExit(f"no {requested} and no {actor}: train the Hopper expert first")
+    print(f"note: {requested} missing; demos from the Hopper expert in training ({actor})")
+    out = tmp / "demos.npz"
+    record_demos(DemosConfig(expert=str(actor), episodes=4, eval_episodes=1, out=str(out)))
+    return str(out)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--demos", default="experts/Hopper-v5/demos.npz")
+    parser.add_argument("--iterations", type=int, default=1)
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as tmp:
+        config = IRLConfig(env="Hopper-v5", demos=demos_path(args.demos, Path(tmp)),
+                           bootstrap="erb+eqb", eval_episodes=args.eval_episodes,
+                           out=str(Path(tmp) / "run"))
+        irl = IRLRun(config)
+        timers = {k: Timer() for k in ("update", "batch", "reward", "rollout", "evaluation")}
+        phase: dict = {}
+        irl.learner.sac.update = timers["update"].wrap(irl.learner.sac.update)
+        irl.sac_batch = timers["batch"].wrap(irl.sac_batch)
+        irl.update_reward = timers["reward"].wrap(irl.update_reward)
+        irl_module.fixed_horizon_states = timers["rollout"].wrap(envs.fixed_horizon_states, phase)
+        irl_module.evaluate = timers["evaluation"].wrap(envs.evaluate, phase)
+        real_step = irl.learner.eval_env.step
+
+        def counted_step(action):
+            phase["timer"].steps += 1
+            return real_step(action)
+
+        irl.learner.eval_env.step = counted_step
+        for _ in range(args.iterations):
+            before = {k: (v.seconds, v.steps) for k, v in timers.items()}
+            row = irl.iterate()
+            dt = {k: v.seconds - before[k][0] for k, v in timers.items()}
+            rollout_steps = timers["rollout"].steps - before["rollout"][1]
+            eval_steps = timers["evaluation"].steps - before["evaluation"][1]
+            per_step = dt["rollout"] / max(rollout_steps, 1)
+            full = row["sac_s"] + 10_000 * per_step + dt["reward"]
+            print(f"iteration {row['iteration']}: {row['iteration_s']:.1f} s in all "
+                  f"(det return {row['det_return_mean']:.0f})")
+            print(f"  SAC phase {row['sac_s']:.1f} s: updates {dt['update']:.1f} s "
+                  f"({5000 / dt['update']:.0f}/s), ERB batches + relabelling "
+                  f"{dt['batch']:.1f} s, acting + simulation "
+                  f"{row['sac_s'] - dt['update'] - dt['batch']:.1f} s")
+            print(f"  learner trajectories {dt['rollout']:.2f} s ({rollout_steps} env steps, "
+                  f"{per_step * 1e6:.0f} us each), reward step {dt['reward']:.2f} s, "
+                  f"evaluation {dt['evaluation']:.1f} s ({eval_steps} env steps)")
+            print(f"  iteration as defined (5000 SAC steps + 10k rollout steps + reward step, "
+                  f"no evaluation), full-length trajectories: {full:.1f} s (target <= 25 s)")
+            print(f"  SAC updates are {dt['update'] / full:.0%} of it")
+
+
+if __name__ == "__main__":
+    main()
