@@ -30,7 +30,7 @@ class Timer:
     """Accumulates the wall time of calls to a wrapped function, and env steps made in them."""
 
     def __init__(self):
-        self.seconds, self.steps = 0.0, 0
+        self.seconds, self.steps, self.calls = 0.0, 0, 0
 
     def wrap(self, fn, phase: dict | None = None):
         def timed(*args, **kw):
@@ -41,6 +41,7 @@ class Timer:
                 return fn(*args, **kw)
             finally:
                 self.seconds += time.perf_counter() - start
+                self.calls += 1
         return timed
 
 
@@ -86,17 +87,18 @@ def main() -> None:
 
         irl.learner.eval_env.step = counted_step
         for _ in range(args.iterations):
-            before = {k: (v.seconds, v.steps) for k, v in timers.items()}
+            before = {k: (v.seconds, v.steps, v.calls) for k, v in timers.items()}
             row = irl.iterate()
             dt = {k: v.seconds - before[k][0] for k, v in timers.items()}
             rollout_steps = timers["rollout"].steps - before["rollout"][1]
             eval_steps = timers["evaluation"].steps - before["evaluation"][1]
+            updates = timers["update"].calls - before["update"][2]
             per_step = dt["rollout"] / max(rollout_steps, 1)
             full = row["sac_s"] + 10_000 * per_step + dt["reward"]
             print(f"iteration {row['iteration']}: {row['iteration_s']:.1f} s in all "
                   f"(det return {row['det_return_mean']:.0f})")
-            print(f"  SAC phase {row['sac_s']:.1f} s: updates {dt['update']:.1f} s "
-                  f"({5000 / dt['update']:.0f}/s), ERB batches + relabelling "
+            print(f"  SAC phase {row['sac_s']:.1f} s: {updates} updates {dt['update']:.1f} s "
+                  f"({updates / dt['update']:.0f}/s), ERB batches + relabelling "
                   f"{dt['batch']:.1f} s, acting + simulation "
                   f"{row['sac_s'] - dt['update'] - dt['batch']:.1f} s")
             print(f"  learner trajectories {dt['rollout']:.2f} s ({rollout_steps} env steps, "
