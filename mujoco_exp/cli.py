@@ -65,7 +65,7 @@ def _sweep(args: argparse.Namespace) -> None:
     seeds = [int(s) for s in args.seeds.split(",")]
     tasks = make_tasks(base, args.envs.split(","), parse_methods(args.methods), seeds,
                        args.demos, args.out)
-    errors = sweep(tasks, args.backend, args.jobs)
+    errors = sweep(tasks, args.backend, args.jobs, args.address)
     if errors:
         raise UserError(f"{len(errors)} of {len(tasks)} runs failed; first: {errors[0]}")
     print(f"{len(tasks)} runs in {args.out}")
@@ -98,7 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="demonstrations; {env} is replaced by the env id")
     p.add_argument("--out", default="runs/sweep", help="root of the run folders")
     p.add_argument("--jobs", type=int, default=0, help="parallel runs (0: the core count)")
-    p.add_argument("--backend", default="local", help="execution backend: local")
+    p.add_argument("--backend", default="local", help="execution backend: local or ray")
+    p.add_argument("--address", default="",
+                   help="ray: cluster address (auto, ray://HOST:10001); default a local Ray")
     add_arguments(p, IRLConfig, exclude=SWEEP_GRID)
     p.set_defaults(func=_sweep)
     p = sub.add_parser("report", help="curves and iterations-to-X%% tables of IRL runs")

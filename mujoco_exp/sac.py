@@ -16,12 +16,16 @@ import torch
 
 from mujoco_exp.config import SACConfig
 from mujoco_exp.nets import Actor, NumpyActor, TwinQ
+from mujoco_exp.runs import UserError
 from toytree.recipes import bootstrapped_target, eqb_mixing_weight
 
 
 def resolve_device(name: str) -> torch.device:
+    """``auto``: CUDA when present, else the CPU. Same code on both."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise UserError(f"--device {name}: no CUDA device here (use auto or cpu)")
     return torch.device(name)
 
 

@@ -2,8 +2,12 @@
 
 The grid becomes a list of ``IRLConfig`` tasks; a *backend* runs them. ``local`` runs them in
 separate processes on this machine, one torch thread each, at most ``jobs`` at a time (default:
-the core count). A backend is any object with ``run(tasks, jobs) -> list[str]`` registered in
-``BACKENDS``; runs themselves never depend on which backend ran them.
+the core count). ``ray`` runs each as a one-CPU Ray task: on an existing cluster with
+``--address auto`` (or ``ray://HOST:10001``), else on a local Ray started with this machine's
+cores; run folders are written by the workers, so on a cluster ``--out`` must be a path every
+node sees (a shared filesystem). A backend is any class taking ``address`` with
+``run(tasks, jobs) -> list[str]``, registered in ``BACKENDS``; runs never depend on which
+backend ran them.
 """
 
 from __future__ import annotations
@@ -35,8 +39,17 @@ class Backend(Protocol):
     def run(self, tasks: list[IRLConfig], jobs: int) -> list[str]: ...
 
 
+def _report(task: IRLConfig, error: str) -> None:
+    status = "FAILED " + error if error else "done"
+    print(f"[sweep] {task.out}: {status}", file=sys.stderr, flush=True)
+
+
 class LocalBackend:
     """Processes on this machine (spawned, so each starts clean and sets one torch thread)."""
+
+    def __init__(self, address: str = ""):
+        if address:
+            raise UserError("--address is for --backend ray")
 
     def run(self, tasks: list[IRLConfig], jobs: int) -> list[str]:
         errors = []
@@ -44,14 +57,45 @@ class LocalBackend:
             futures = {pool.submit(run_task, t): t for t in tasks}
             for done in as_completed(futures):
                 error = done.result()
-                status = "FAILED " + error if error else "done"
-                print(f"[sweep] {futures[done].out}: {status}", file=sys.stderr, flush=True)
+                _report(futures[done], error)
                 if error:
                     errors.append(error)
         return errors
 
 
-BACKENDS: dict[str, type] = {"local": LocalBackend}
+class RayBackend:
+    """One-CPU Ray tasks, at most ``jobs`` in flight; ``address`` '' starts a local Ray."""
+
+    def __init__(self, address: str = ""):
+        self.address = address
+
+    def run(self, tasks: list[IRLConfig], jobs: int) -> list[str]:
+        import ray
+
+        if self.address:
+            ray.init(address=self.address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False)
+        try:
+            remote = ray.remote(num_cpus=1)(run_task)
+            pending, errors = {}, []
+            queue = list(tasks)
+            while queue or pending:
+                while queue and len(pending) < jobs:
+                    task = queue.pop(0)
+                    pending[remote.remote(task)] = task
+                done, _ = ray.wait(list(pending), num_returns=1)
+                task = pending.pop(done[0])
+                error = ray.get(done[0])
+                _report(task, error)
+                if error:
+                    errors.append(error)
+            return errors
+        finally:
+            ray.shutdown()
+
+
+BACKENDS: dict[str, type] = {"local": LocalBackend, "ray": RayBackend}
 
 
 def parse_methods(text: str) -> list[tuple[str, str]]:
@@ -82,7 +126,9 @@ def make_tasks(base: IRLConfig, envs: list[str], methods: list[tuple[str, str]],
     return tasks
 
 
-def sweep(tasks: list[IRLConfig], backend: str = "local", jobs: int = 0) -> list[str]:
+def sweep(tasks: list[IRLConfig], backend: str = "local", jobs: int = 0,
+          address: str = "") -> list[str]:
+    """Run every task with the named backend; returns the failed tasks' one-line errors."""
     if backend not in BACKENDS:
         raise UserError(f"unknown backend {backend!r}; choose from {sorted(BACKENDS)}")
-    return BACKENDS[backend]().run(tasks, jobs or os.cpu_count() or 1)
+    return BACKENDS[backend](address).run(tasks, jobs or os.cpu_count() or 1)
