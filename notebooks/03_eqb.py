@@ -1,0 +1,191 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 3. EQB: bootstrapping the critic with the expert's next action
+#
+# SAC's critic target (Eq. 1) values the next state $s'$ with the action the **policy** would
+# take there,
+# $$y(r, s', d) = r + \gamma (1-d)
+#   \left(Q_m(s', \tilde a') - \alpha \log \pi(\tilde a' \mid s')\right),
+#   \qquad \tilde a' \sim \pi(\cdot \mid s').$$
+# If the policy lags behind its critic, $\tilde a'$ is a poor action, the target is too low, the
+# critic learns values that are too low, and the policy gets weak signals in return. On an
+# expert transition we know a better action: the expert's next action $a'_E$.
+# **Expert Q bootstrapping** (EQB, Section 5) uses both.
+#
+# This notebook derives EQB's target, checks the closed form numerically, and then shows with
+# the main slider, the policy learning rate $\eta_\pi$, when EQB helps: when the policy is slow.
+
+# %%
+from toytree import course
+
+SMOKE = course.smoke_mode()
+print("smoke mode" if SMOKE else "full size")
+
+# %% [markdown]
+# ## The meta-policy
+#
+# At $s'$ the policy proposes $\tilde a'$ and the expert $a'_E$. Consider the **meta-policy** that
+# plays $\tilde a'$ with probability $w$ and $a'_E$ with probability $1 - w$, and value it the
+# way SAC values a policy, with the entropy bonus of its choice (Section 5.1, Eq. 9):
+# $$V_{\text{EQB}}(s') = \max_w \left[w\left(Q_m(s', \tilde a') - \alpha \log w\right)
+#   + (1-w)\left(Q_m(s', a'_E) - \alpha \log(1-w)\right)\right].$$
+# Setting the derivative in $w$ to zero (the appendix, Eq. 20-21) gives a logistic weight,
+# $$w = \frac{1}{1 + e^{(Q_m(s', a'_E) - Q_m(s', \tilde a'))/\alpha}},$$
+# and substituting it back gives the log-sum-exp value of Eq. 6 and 10:
+# $$V_{\text{EQB}}(s', \tilde a', a'_E)
+#   = \alpha \log\left(e^{Q_m(s', a'_E)/\alpha} + e^{Q_m(s', \tilde a')/\alpha}\right).$$
+# The critic's target on expert transitions becomes $y_E = r + \gamma(1-d)\,V_{\text{EQB}}$
+# (Eq. 4), and SAC's $y$ stays everywhere else (Eq. 7).
+#
+# Each dot below is the closed form (Eq. 21 for $w$, Eq. 10 for the value) on the objective it
+# maximises. When the expert's action is worth more, $w$ moves towards the expert; when the two
+# are equal, $w = 1/2$ and the value is the larger Q plus $\alpha \log 2$.
+
+# %%
+course.show(course.meta_policy_figure(q_policy=1.0, q_gaps=[-1.0, 0.0, 1.0, 2.0], alpha=1.0))
+
+# %% [markdown]
+# ## Checking the closed form by brute force
+#
+# No calculus: evaluate the objective of Eq. 9 on 200,000 values of $w$ and take the largest.
+# `recipes.eqb_mixing_weight` and `recipes.eqb_value` are the functions the toy learner and
+# `mujoco_exp` both call.
+
+# %%
+import numpy as np
+
+from toytree import recipes
+
+checks = []
+for q_policy, q_expert, alpha in [(1.3, 2.1, 1.0), (0.0, -3.0, 0.2), (5.0, 5.0, 1.0),
+                                  (-2.0, 4.0, 2.5)]:
+    w_grid, v_grid = course.brute_force_meta_value(q_policy, q_expert, alpha)
+    w_closed = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
+    v_closed = float(recipes.eqb_value(q_expert, q_policy, alpha))
+    checks.append((v_closed, v_grid))
+    print(f"Q(a~')={q_policy:5.1f} Q(a'_E)={q_expert:5.1f} alpha={alpha}: "
+          f"w {w_closed:.5f} (grid {w_grid:.5f}), V {v_closed:.6f} (grid {v_grid:.6f})")
+worst = max(abs(closed - grid) for closed, grid in checks)
+print(f"largest gap between closed form and brute force: {worst:.1e}")
+
+# %% [markdown]
+# The appendix first derives the value with the policy's densities kept inside,
+# $-\alpha \log \pi(\tilde a' \mid s')$ and $-\alpha \log \pi(a'_E \mid s')$ (Eq. 19 and 22), and
+# then drops them because that worked better (Eq. 10). The same brute force checks the kept form,
+# `recipes.eqb_value_with_entropy`:
+
+# %%
+logp_policy, logp_expert = -0.5, -2.0
+w_grid, v_grid = course.brute_force_meta_value(1.3, 2.1, 0.2, logp_policy=logp_policy,
+                                               logp_expert=logp_expert)
+v_kept = float(recipes.eqb_value_with_entropy(2.1, logp_expert, 1.3, logp_policy, 0.2))
+print(f"with the entropy terms: closed form {v_kept:.6f}, brute force {v_grid:.6f}")
+
+# %% [markdown]
+# Two properties make EQB safe to drop into any critic. The value is a *soft maximum*: never below
+# the better of the two actions and at most $\alpha \log 2$ above it. And it is computed with
+# `logaddexp`, so it stays exact where a literal $e^{Q/\alpha}$ overflows:
+
+# %%
+q_e, q_pi = np.array([3.0, -1.0, 1e6, -1e6]), np.array([2.0, -1.0, 1e6 - 1.0, -1e6])
+v = recipes.eqb_value(q_e, q_pi, alpha=1.0)
+print("V_EQB:", v)
+print("max(Q) <= V <= max(Q) + alpha log 2:",
+      bool(np.all((v >= np.maximum(q_e, q_pi)) & (v <= np.maximum(q_e, q_pi) + np.log(2)))))
+
+# %% [markdown]
+# ## The main slider: how fast the policy can follow its critic
+#
+# In the toy the policy is a separate softmax that climbs the critic with step size $\eta_\pi$
+# (Eq. 15). $\eta_\pi$ is the paper's "optimisation difficulty knob": a small $\eta_\pi$ is a policy
+# that cannot keep up with its critic, like an actor network on a hard $Q$ surface. The slider is
+# logarithmic, from $10^{-4}$ to $10^{-1}$; the paper shows $10^{-2}, 10^{-3}, 10^{-4}$.
+#
+# What to look at: start at the slow end, $\eta_\pi = 10^{-4}$. After 300 iterations ERB has
+# hardly left the uniform policy: its critic sees the expert's transitions, but its targets on
+# the path use the policy's own next actions, which are still nearly random, so the values it
+# learns along the path stay low. ERB+EQB's targets on expert states use the expert's next
+# action whenever that is worth more, so its critic rises along the path regardless and pulls
+# the slow policy after it. Now slide right: as the policy gets faster its own next action
+# becomes as good as the expert's, and the two curves close up. MaxEntIRL, which never sees the
+# expert's transitions, is far behind everywhere. The table after the slider has the numbers.
+#
+# All positions are computed first (5 seeds each, cached); moving the slider only redraws.
+
+# %%
+import ipywidgets as widgets
+
+from toytree import ToyConfig
+
+SEEDS = course.sized(5, 2)
+METHODS = ["maxentirl", "erb", "erb+eqb"]
+base = ToyConfig(iterations=course.sized(300, 30))
+eta_slider = widgets.FloatLogSlider(value=1e-4, base=10, min=course.sized(-4, -4),
+                                    max=course.sized(-1, -2), step=course.sized(0.5, 1.0),
+                                    description="eta_pi", readout_format=".1e")
+ETAS = course.log_slider_positions(eta_slider)
+
+
+def eta_config(eta: float) -> ToyConfig:
+    return base.with_(policy_lr=course.snap_log(eta, eta_slider))
+
+
+course.precompute(ETAS, lambda eta: course.method_curves(eta_config(eta), METHODS, SEEDS))
+eta_panel = course.SliderPanel(
+    eta_slider,
+    lambda eta: course.comparison_drawing(eta_config(eta), METHODS, SEEDS,
+                                          f"b = 10, $\\eta_\\pi$ = {eta:.1e}"),
+)
+eta_panel
+
+# %% [markdown]
+# The numbers behind the slider, every position at once: the final true return of each method,
+# and EQB's advantage over ERB.
+
+# %%
+advantage = {}
+for eta in ETAS:
+    finals = {m: course.curves(eta_config(eta), m, SEEDS)[:, -1].mean() for m in METHODS}
+    advantage[eta] = finals["erb+eqb"] - finals["erb"]
+    print(f"eta_pi {eta:.1e}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items())
+          + f"   erb+eqb - erb = {advantage[eta]:+.2f}")
+
+# %% [markdown]
+# Redraw times of the slider so far (the budget is 0.5 s; the cache makes a redraw a plot):
+
+# %%
+eta_panel.slider.value = ETAS[-1]
+eta_panel.slider.value = ETAS[0]
+print(f"{len(eta_panel.redraw_seconds)} redraws, slowest {max(eta_panel.redraw_seconds):.3f} s")
+
+# %% [markdown]
+# ## Why it works, and why the policy's action stays in
+#
+# On an expert transition, EQB's target is at least the expert's next action's value: the
+# critic can rise along the path as fast as $\eta_Q$ allows, whatever the policy does, and the
+# policy then climbs a critic that already points down the path. The paper keeps the policy's
+# action in the soft maximum on purpose: the critic may *overestimate* the expert's action early
+# on, and the policy's action, which explicitly maximises the critic, can pull such an error back.
+#
+# ## Try this
+#
+# 1. Use `base = ToyConfig(branching=15, ...)`: is EQB's advantage at $\eta_\pi = 10^{-4}$ larger
+#    or smaller than at $b = 10$?
+# 2. `ToyConfig(eqb_entropy="kept", ...)` uses the appendix's value with the entropy terms
+#    (Eq. 22) instead of Eq. 10. Compare the final returns at the slowest policy.
+# 3. Change `alpha_expert` (the $\alpha$ inside $V_{\text{EQB}}$) to 0.1 and to 10. Which limit
+#    makes EQB a hard maximum, and which turns it into a plain average plus $\alpha \log 2$?
+# 4. In the brute-force cell, put the expert's Q far below the policy's: what does the
+#    meta-policy do then, and what does that protect the critic from?

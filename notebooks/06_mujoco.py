@@ -1,0 +1,154 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 6. MuJoCo: the same recipes on continuous control
+#
+# The tree taught us *why* the recipes help. The paper's headline results are on MuJoCo
+# (Section 7): SAC as the inner loop of MaxEntIRL and $f$-IRL, with a neural reward $r(s)$, and
+# ERB and EQB added in a few lines. `mujoco_exp` is this repository's version, on gymnasium's
+# MuJoCo v5 tasks. This notebook shows that it runs the very same recipe code, the shipped
+# results and experts, and a short live run.
+
+# %%
+from toytree import course
+
+SMOKE = course.smoke_mode()
+print("smoke mode" if SMOKE else "full size")
+
+# %% [markdown]
+# ## One recipe module for both
+#
+# `mujoco_exp` does not reimplement ERB or EQB: its SAC calls the functions of
+# `toytree.recipes` on torch tensors, the same ones the tabular toy calls on numpy arrays. On a
+# continuous action space EQB's two "discrete choices" are the policy's sampled next action and
+# the expert's recorded next action, both valued by the twin target critics (Eq. 5-6).
+
+# %%
+import torch
+
+import mujoco_exp.irl
+import mujoco_exp.sac
+from toytree import recipes
+
+print("mujoco_exp's critic target is toytree's:",
+      mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target)
+print("mujoco_exp's ERB batches are toytree's: ", mujoco_exp.irl.erb_batch is recipes.erb_batch)
+q_expert, q_policy = torch.tensor([3.0, -1.0]), torch.tensor([2.0, -1.0])
+print("V_EQB on torch tensors:", recipes.eqb_value(q_expert, q_policy, alpha=1.0))
+print("V_EQB on numpy arrays: ", recipes.eqb_value(q_expert.numpy(), q_policy.numpy(), alpha=1.0))
+
+# %% [markdown]
+# ## The shipped experts
+#
+# The paper's experts are SAC trained on the true reward. Nothing can be downloaded here, so
+# the repository trains its own (`python -m mujoco_exp train-expert`, then `demos`) and ships
+# them under `experts/`, with each expert's returns in the demonstrations' metadata.
+
+# %%
+import json
+
+ROOT = course.repo_root()
+experts = {}
+for meta_path in sorted((ROOT / "experts").glob("*/demos.json")):
+    meta = json.loads(meta_path.read_text())
+    experts[meta["env"]] = meta_path.with_suffix(".npz")
+    print(f"{meta['env']:28s} deterministic return {meta['expert_det_return_mean']:9.1f}, "
+          f"stochastic {meta['expert_stoch_return_mean']:9.1f}, "
+          f"{meta['episodes']} demonstration episodes, "
+          f"trained {meta['expert_training_steps']:,d} steps")
+if not experts:
+    print("No expert is shipped yet (experts/*/demos.npz): the live run below is skipped.")
+
+# %% [markdown]
+# ## The shipped Hopper results
+#
+# The paper's Table 2 counts the iterations (5000 SAC environment steps each) until the
+# deterministic return reaches 50%, 70% and 90% of the expert's, for MaxEntIRL alone, with ERB,
+# and with ERB+EQB, over 5 seeds. `python -m mujoco_exp report` prints the same tables for the
+# runs under `results/mujoco/`, with each seed's number and the speed-up over the baseline.
+
+# %%
+import tempfile
+from pathlib import Path
+
+from IPython.display import Image, display
+
+from mujoco_exp.report import report
+
+shipped = ROOT / "results" / "mujoco"
+if any(shipped.glob("**/metrics.csv")):
+    report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
+    print(report([str(shipped)], str(report_dir)))
+    for figure in sorted(report_dir.glob("*.png")):
+        display(Image(filename=str(figure)))
+else:
+    print("No Hopper IRL results are shipped yet (results/mujoco/ holds no run).\n"
+          "They come from `python -m mujoco_exp sweep` (hours on two cores); "
+          "this section shows them once they are committed.")
+
+# %% [markdown]
+# ## A short live run
+#
+# InvertedDoublePendulum-v5 is the cheapest task with a shipped expert. Below, MaxEntIRL without
+# and with ERB+EQB, each for a few iterations of `LIVE_SAC_STEPS` SAC steps (the paper uses 5000
+# steps per iteration; here an iteration is shorter so that the notebook stays under two
+# minutes). That is far too short to learn the task: it shows the loop running and its
+# diagnostics. For a lecture break (about 10 minutes on two cores), set `LIVE_ITERATIONS = 20`.
+
+# %%
+from mujoco_exp.config import IRLConfig
+from mujoco_exp.irl import run_irl
+
+LIVE_ENV = "InvertedDoublePendulum-v5"
+LIVE_ITERATIONS = course.sized(3, 1)
+LIVE_SAC_STEPS = course.sized(1000, 200)
+live_dir = Path(tempfile.mkdtemp(prefix="mujoco-live-"))
+live_rows = {}
+if LIVE_ENV in experts:
+    for bootstrap in ("none", "erb+eqb"):
+        config = IRLConfig(
+            env=LIVE_ENV, demos=str(experts[LIVE_ENV]), bootstrap=bootstrap, seed=0,
+            iterations=LIVE_ITERATIONS, sac_steps=LIVE_SAC_STEPS,
+            random_steps=course.sized(1000, 100), learner_episodes=course.sized(2, 1),
+            horizon=course.sized(1000, 100), eval_episodes=course.sized(2, 1), device="cpu",
+            out=str(live_dir / bootstrap),
+        )
+        live_rows[bootstrap] = run_irl(config, progress=True).rows()
+    for bootstrap, rows in live_rows.items():
+        for row in rows:
+            print(f"{bootstrap:8s} iteration {row['iteration']}: env steps {row['env_steps']}, "
+                  f"deterministic return {float(row['det_return_mean']):8.1f}")
+else:
+    print(f"No {LIVE_ENV} expert is shipped (experts/{LIVE_ENV}/demos.npz): live run skipped.")
+
+# %% [markdown]
+# The same report as for the shipped runs, on the live ones (its x-axis says 5000 steps per
+# iteration; here each iteration is `LIVE_SAC_STEPS` steps):
+
+# %%
+if live_rows:
+    print(report([str(live_dir)], str(live_dir / "report")))
+    for figure in sorted((live_dir / "report").glob("*.png")):
+        display(Image(filename=str(figure)))
+
+# %% [markdown]
+# ## Try this
+#
+# 1. Run the live cell with `LIVE_ITERATIONS = 20` during a break. After how many iterations
+#    does ERB+EQB pass half of the expert's return, and MaxEntIRL?
+# 2. Add `"erb"` to the bootstraps of the live run: is the gain from ERB or from EQB here?
+# 3. The paper raises EQB's entropy weight on expert rows to $\alpha_E = 1$ (Appendix B) while
+#    SAC keeps $\alpha = 0.2$. Set `alpha_expert=0.2` in `IRLConfig` and compare.
+# 4. From a terminal: `python -m mujoco_exp irl -h` lists every knob of the run, with f-IRL's
+#    defaults.

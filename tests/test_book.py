@@ -1,0 +1,31 @@
+"""The course book builds offline with every warning an error, and links nothing outside itself."""
+
+from __future__ import annotations
+
+import re
+
+import yaml
+from course_build import ROOT, built_book_html
+
+
+def chapter_pages() -> list[str]:
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
+    return [toc["root"]] + [chapter["file"] for chapter in toc["chapters"]]
+
+
+def test_book_builds_every_chapter_of_the_toc():
+    html = built_book_html()
+    for page in chapter_pages():
+        assert (html / f"{page}.html").stat().st_size > 0, page
+
+
+def test_book_loads_nothing_from_the_network():
+    html = built_book_html()
+    for page in chapter_pages():
+        text = (html / f"{page}.html").read_text()
+        # scripts, styles, images and frames must be local (a link in the prose may be absolute)
+        remote = re.findall(r'<(?:script|link|img|iframe)\b[^>]*(?:src|href)="(https?:[^"]+)"',
+                            text)
+        assert remote == [], (page, remote)
+        assert '_static/mathjax/tex-svg.js' in text, page
+    assert (html / "_static" / "mathjax" / "tex-svg.js").stat().st_size > 1_000_000

@@ -1,0 +1,216 @@
+"""Every course notebook runs top to bottom in smoke mode, and its key numbers are the package's.
+
+Each notebook is executed once (nbclient, COURSE_SMOKE=1) with a probe cell appended that
+prints the notebook's key values as JSON; the tests compare them with values computed here from
+the package directly, so a notebook that shows numbers the package does not produce fails.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+
+import jupytext
+import nbformat
+import numpy as np
+import pytest
+from course_build import ROOT
+from nbclient import NotebookClient
+
+from toytree import TreeMDP, expert_return, learning_curves, recipes, train
+
+NOTEBOOKS = ROOT / "notebooks"
+NAMES = sorted(path.stem for path in NOTEBOOKS.glob("0*.py"))
+
+# What each notebook hands to its test: Python expressions evaluated in its kernel at the end.
+PROBES = {
+    "01_irl_on_a_tree": {
+        "iterations": "config.iterations",
+        "returns": "result.returns.tolist()",
+        "learned_q": "learned_q.tolist()",
+        "exact_q": "exact.q[path, 0].tolist()",
+    },
+    "02_erb": {
+        "same": "bool(same)",
+        "fractions": "FRACTIONS",
+        "erb_final_half": "float(course.curves(fraction_config(0.5), 'erb', SEEDS)[:, -1].mean())",
+        "config": "dataclasses.asdict(base)",
+        "seeds": "SEEDS",
+        "redraws": "len(fraction_panel.redraw_seconds)",
+    },
+    "03_eqb": {
+        "worst": "worst",
+        "kept": "[v_kept, v_grid]",
+        "etas": "ETAS",
+        "advantage": "{str(k): v for k, v in advantage.items()}",
+        "config": "dataclasses.asdict(base)",
+        "seeds": "SEEDS",
+        "caption_after_move": "eta_panel.caption.value",
+        "slider_value": "eta_panel.slider.value",
+    },
+    "04_shaky_hands": {
+        "slip_rate": "slips / steps",
+        "steps": "steps",
+        "config": "dataclasses.asdict(base)",
+        "seeds": "SEEDS",
+        "shaky": "SHAKY",
+    },
+    "05_branching": {
+        "gains": "{str(b): g for b, g in gains.items()}",
+        "config": "dataclasses.asdict(base)",
+        "seeds": "SEEDS",
+    },
+    "06_mujoco": {
+        "shared": "[mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target,"
+                  " mujoco_exp.irl.erb_batch is recipes.erb_batch]",
+        "experts": "sorted(experts)",
+        "live_rows": "{k: len(v) for k, v in live_rows.items()}",
+        "live_iterations": "LIVE_ITERATIONS",
+    },
+}
+MARKER = "COURSE-PROBE "
+
+
+def probe_cell(name: str) -> nbformat.NotebookNode:
+    values = ", ".join(f"{key!r}: {expr}" for key, expr in PROBES[name].items())
+    source = (f"import dataclasses, json\n"
+              f"print({MARKER!r} + json.dumps({{{values}}}, default=float))")
+    return nbformat.v4.new_code_cell(source)
+
+
+@functools.cache
+def executed(name: str) -> tuple[nbformat.NotebookNode, dict]:
+    """The notebook run in smoke mode (from its .py source) and its probe's values."""
+    notebook = jupytext.read(NOTEBOOKS / f"{name}.py")
+    notebook.cells.append(probe_cell(name))
+    before = os.environ.get("COURSE_SMOKE")
+    os.environ["COURSE_SMOKE"] = "1"  # the kernel inherits the environment
+    try:
+        NotebookClient(notebook, timeout=300, kernel_name="python3",
+                       resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    finally:
+        if before is None:
+            del os.environ["COURSE_SMOKE"]
+        else:
+            os.environ["COURSE_SMOKE"] = before
+    text = "".join(out.get("text", "") for out in notebook.cells[-1].outputs)
+    return notebook, json.loads(text.split(MARKER, 1)[1])
+
+
+def config_of(values: dict):
+    from toytree import ToyConfig
+
+    tuples = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+    return ToyConfig(**tuples)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_notebook_runs_in_smoke_mode_without_errors_or_warnings(name):
+    notebook, _ = executed(name)
+    for cell in notebook.cells:
+        for output in cell.get("outputs", []):
+            assert output.output_type != "error", (name, output.get("evalue"))
+            if output.output_type == "stream" and output.name == "stderr":
+                # only progress bars may write to stderr (the book leaves stderr out)
+                lines = [line for line in output.text.replace("\r", "\n").splitlines()
+                         if line.strip()]
+                assert all("it/s" in line or "s/it" in line or "%|" in line for line in lines), (
+                    name, output.text[-500:])
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_paired_ipynb_matches_its_py_source_and_has_no_outputs(name):
+    source = jupytext.read(NOTEBOOKS / f"{name}.py")
+    paired = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
+    assert paired.metadata.get("jupytext", {}).get("formats") == "ipynb,py:percent"
+    assert [(c.cell_type, c.source) for c in paired.cells] == [
+        (c.cell_type, c.source) for c in source.cells]
+    assert all(not c.get("outputs") and c.get("execution_count") is None
+               for c in paired.cells if c.cell_type == "code")
+
+
+def test_first_code_cell_reads_the_smoke_switch():
+    for name in NAMES:
+        first = next(c for c in jupytext.read(NOTEBOOKS / f"{name}.py").cells
+                     if c.cell_type == "code")
+        assert "course.smoke_mode()" in first.source, name
+
+
+def test_notebook_1_learner_is_the_package_learner_and_matches_soft_value_iteration():
+    _, probe = executed("01_irl_on_a_tree")
+    from toytree import ToyConfig
+
+    config = ToyConfig(branching=3, depth=4, iterations=probe["iterations"])
+    expected = train(config, "maxentirl", seed=0).returns
+    np.testing.assert_array_equal(probe["returns"], expected)
+    # before learning: the uniform policy's exact return sum_k 3^-k
+    assert probe["returns"][0] == pytest.approx(sum(3.0**-k for k in range(1, 5)))
+    assert probe["returns"][-1] > probe["returns"][0]
+    # the critic along the path is within 0.5 of the exact soft values even after a smoke run
+    np.testing.assert_allclose(probe["learned_q"], probe["exact_q"], atol=0.5)
+
+
+def test_notebook_2_erb_at_fraction_zero_is_maxentirl_and_numbers_are_the_package_s():
+    _, probe = executed("02_erb")
+    assert probe["same"] is True
+    config = config_of(probe["config"]).with_(expert_fraction=0.5)
+    curves = learning_curves(config, "erb", range(probe["seeds"]))
+    assert probe["erb_final_half"] == pytest.approx(curves[:, -1].mean(), abs=0, rel=1e-12)
+    assert 0 < probe["erb_final_half"] <= expert_return(config)
+    assert probe["redraws"] == 3  # the first drawing and the two slider moves of the notebook
+
+
+def test_notebook_3_eqb_closed_form_equals_brute_force_and_slider_redraws():
+    _, probe = executed("03_eqb")
+    assert probe["worst"] < 1e-5
+    assert probe["kept"][0] == pytest.approx(probe["kept"][1], abs=1e-5)
+    base = config_of(probe["config"])
+    assert probe["etas"] == [1e-4, 1e-3, 1e-2]  # the smoke slider: 10^-4 .. 10^-2 in decades
+    for eta in probe["etas"]:
+        finals = {m: learning_curves(base.with_(policy_lr=eta), m, range(probe["seeds"]))[:, -1]
+                  for m in ("erb", "erb+eqb")}
+        expected = finals["erb+eqb"].mean() - finals["erb"].mean()
+        assert probe["advantage"][str(eta)] == pytest.approx(expected, rel=1e-12, abs=1e-12)
+    # the last move of the notebook put the slider at 1e-4; the caption is that position's table
+    assert probe["slider_value"] == pytest.approx(1e-4)
+    assert "erb+eqb" in probe["caption_after_move"]
+
+
+def test_eqb_value_is_the_maximum_of_the_meta_policy_objective():
+    from toytree import course
+
+    w_best, v_best = course.brute_force_meta_value(0.7, -0.4, 0.5)
+    assert v_best == pytest.approx(float(recipes.eqb_value(-0.4, 0.7, 0.5)), abs=1e-8)
+    assert w_best == pytest.approx(float(recipes.eqb_mixing_weight(-0.4, 0.7, 0.5)), abs=1e-5)
+
+
+def test_notebook_4_shaky_hands_slip_rate_and_curves():
+    _, probe = executed("04_shaky_hands")
+    tree = TreeMDP(branching=10, depth=6, shaky=0.2, parent_action=True)
+    expected = 0.2 * (1 - 1 / tree.n_actions)
+    standard_error = np.sqrt(expected * (1 - expected) / probe["steps"])
+    assert abs(probe["slip_rate"] - expected) < 4 * standard_error
+    assert probe["shaky"] == [0.0, 0.2]
+
+
+def test_notebook_5_gains_are_the_package_s():
+    _, probe = executed("05_branching")
+    base = config_of(probe["config"])
+    for b, gains in probe["gains"].items():
+        config = base.with_(branching=int(b))
+        final = {m: learning_curves(config, m, range(probe["seeds"]))[:, -1].mean()
+                 for m in ("maxentirl", "erb")}
+        assert gains["erb"] == pytest.approx(final["erb"] - final["maxentirl"], rel=1e-12,
+                                             abs=1e-12)
+
+
+def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
+    _, probe = executed("06_mujoco")
+    assert probe["shared"] == [True, True]
+    shipped = (ROOT / "experts" / "InvertedDoublePendulum-v5" / "demos.npz").exists()
+    if shipped:
+        assert probe["live_rows"] == {"none": probe["live_iterations"],
+                                      "erb+eqb": probe["live_iterations"]}
+    else:
+        assert probe["live_rows"] == {}
