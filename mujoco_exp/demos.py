@@ -135,3 +135,18 @@ def expert_return(path: str) -> float | None:
         return float(json.loads(meta.read_text())["expert_det_return_mean"])
     except (OSError, ValueError, KeyError):
         return None
+
+
+def smoke_demos(folder: str | Path, env_id: str, episodes: int) -> str:
+    """Demos of a barely trained expert (a few hundred SAC steps), for tests and CI smoke runs
+    where only the plumbing matters; returns the .npz path."""
+    from mujoco_exp.config import ExpertConfig
+    from mujoco_exp.expert import train_expert
+
+    folder = Path(folder)
+    train_expert(ExpertConfig(env=env_id, steps=150, random_steps=100, hidden=16,
+                              eval_every=150, eval_episodes=1, out=str(folder / "expert")))
+    path = folder / "demos.npz"
+    record_demos(DemosConfig(expert=str(folder / "expert" / "actor.pt"), episodes=episodes,
+                             eval_episodes=1, out=str(path)))
+    return str(path)

@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 
 from mujoco_exp.cli import main
-from mujoco_exp.config import DemosConfig, ExpertConfig
-from mujoco_exp.demos import record_demos
-from mujoco_exp.expert import train_expert
+from mujoco_exp.demos import smoke_demos
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
 
@@ -24,13 +22,7 @@ TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--r
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
-    root = tmp_path_factory.mktemp("cli")
-    train_expert(ExpertConfig(env=ENV, steps=40, random_steps=40, hidden=16, eval_every=40,
-                              eval_episodes=1, out=str(root / "expert")))
-    path = root / "demos.npz"
-    record_demos(DemosConfig(expert=str(root / "expert" / "actor.pt"), episodes=2,
-                             eval_episodes=1, out=str(path)))
-    return path
+    return smoke_demos(tmp_path_factory.mktemp("cli"), ENV, episodes=2)
 
 
 def fails_with(capsys, argv: list[str], needle: str) -> None:

@@ -16,9 +16,9 @@ import pytest
 import torch
 
 import mujoco_exp.demos
-from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
-from mujoco_exp.demos import FIELDS, record_demos
-from mujoco_exp.expert import load_actor_file, train_expert
+from mujoco_exp.config import OBJECTIVES, DemosConfig, IRLConfig
+from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
+from mujoco_exp.expert import load_actor_file
 from mujoco_exp.irl import IRLRun, run_irl
 
 ENV = "InvertedPendulum-v5"
@@ -27,14 +27,7 @@ TIMING = {"sac_s", "iteration_s"}
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
-    """A barely trained expert's demonstrations (their quality does not matter here)."""
-    root = tmp_path_factory.mktemp("expert")
-    train_expert(ExpertConfig(env=ENV, steps=150, random_steps=100, hidden=16, eval_every=150,
-                              eval_episodes=1, out=str(root / "expert")))
-    path = root / "demos.npz"
-    record_demos(DemosConfig(expert=str(root / "expert" / "actor.pt"), episodes=4,
-                             eval_episodes=1, out=str(path)))
-    return str(path)
+    return smoke_demos(tmp_path_factory.mktemp("expert"), ENV, episodes=4)
 
 
 def tiny(demos: str, out: Path, **kw) -> IRLConfig:

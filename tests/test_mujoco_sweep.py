@@ -5,9 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from mujoco_exp.config import DemosConfig, ExpertConfig, IRLConfig
-from mujoco_exp.demos import record_demos
-from mujoco_exp.expert import train_expert
+from mujoco_exp.config import IRLConfig
+from mujoco_exp.demos import smoke_demos
 from mujoco_exp.runs import UserError
 from mujoco_exp.sweep import make_tasks, parse_methods, sweep
 
@@ -24,15 +23,12 @@ def metrics(root: Path) -> dict[str, list[dict]]:
 
 
 def test_local_and_ray_backends_run_the_same_runs(tmp_path):
-    train_expert(ExpertConfig(env=ENV, steps=40, random_steps=40, hidden=16, eval_every=40,
-                              eval_episodes=1, out=str(tmp_path / "expert")))
-    record_demos(DemosConfig(expert=str(tmp_path / "expert" / "actor.pt"), episodes=1,
-                             eval_episodes=1, out=str(tmp_path / "demos.npz")))
+    demos = smoke_demos(tmp_path, ENV, episodes=1)
     base = IRLConfig(expert_episodes=1, iterations=1, sac_steps=40, random_steps=20,
                      batch_size=16, hidden=16, learner_episodes=1, horizon=10, eval_episodes=1)
     methods = parse_methods("maxentirl:none,maxentirl:erb+eqb")
     for backend in ("local", "ray"):
-        tasks = make_tasks(base, [ENV], methods, [0], str(tmp_path / "demos.npz"),
+        tasks = make_tasks(base, [ENV], methods, [0], demos,
                            str(tmp_path / backend))
         assert sweep(tasks, backend, jobs=2) == []
     local, ray = metrics(tmp_path / "local"), metrics(tmp_path / "ray")
