@@ -77,9 +77,9 @@ class ToyConfig:
     init_q: float = 0.0
     """Open. Initial Q(s, a) everywhere."""
     init_reward: float = 0.0
-    """Open. Initial r(s, a) everywhere."""
-    init_logit: float = 0.0
-    """Open. Initial policy logits v_pi: 0 gives the uniform policy, an unbiased explorer."""
+    """Open. Initial r(s, a) everywhere. (The initial policy is uniform: logits v_pi = 0, an
+    unbiased explorer; equal logits give the uniform policy whatever their value, so that
+    initial value is no knob.)"""
 
     # ---- choices that decide the outcome (open) ----
     reward_weighting: str = "per_trajectory"
@@ -161,7 +161,7 @@ def check_config(c: ToyConfig) -> None:
         if getattr(c, name) not in allowed:
             value, choices = getattr(c, name), ", ".join(allowed)
             raise ValueError(f"{name.replace('_', '-')} must be one of {choices}, got {value!r}")
-    for value in (c.init_q, c.init_reward, c.init_logit):
+    for value in (c.init_q, c.init_reward):
         if not math.isfinite(value):
             raise ValueError(f"initial values must be finite, got {value}")
 

@@ -10,7 +10,7 @@ step (Eq. 12-13) on one batch. Methods differ only in the batch and the target:
 - ``erb+eqb``: ERB batches, and the EQB target (Eq. 10) on their expert transitions;
 - ``bc``: no reward and no critic; the policy climbs log pi(a_E|s_E) on batches of expert pairs.
 
-Every lane is an independent learner with its own seed (and possibly its own eta_pi): all lanes
+Every lane is an independent learner with its own seed (and possibly its own eta_pi); all lanes
 advance together in numpy, and counter-based random streams keep each lane's numbers
 independent of its neighbours.
 """
@@ -23,7 +23,7 @@ import numpy as np
 
 from toytree import recipes, updates
 from toytree.config import ToyConfig, check_method
-from toytree.streams import Streams
+from toytree.streams import Streams, UniformBlocks
 from toytree.tables import Replay, Tables
 from toytree.tree import LEFTMOST, TreeMDP
 
@@ -36,52 +36,69 @@ def make_tree(config: ToyConfig) -> TreeMDP:
 
 @dataclass(frozen=True)
 class Episodes:
-    """Episodes of many agents: arrays (lanes, agents, steps), plus per-agent ``returns``.
+    """Episodes of many agents, arrays (lanes, agents, steps): ``key`` is the Tables key of the
+    state, ``valid`` marks the steps that happened; ``returns`` (lanes, agents) is the true
+    return (``None`` unless asked for)."""
 
-    ``valid`` marks the steps that happened (an episode may end early at a leaf).
-    """
-
-    node: np.ndarray
+    key: np.ndarray
     action: np.ndarray
     next_node: np.ndarray
     done: np.ndarray
     valid: np.ndarray
-    returns: np.ndarray
+    returns: np.ndarray | None
+
+
+def episode_uniforms(mdp: TreeMDP, streams: Streams, n_agents: int) -> UniformBlocks:
+    """The random numbers of ``run_episodes``: per step, one for the policy's choice and, with
+    shaky hands, two for the slip."""
+    n_steps = mdp.horizon if mdp.parent_action else mdp.depth
+    return UniformBlocks(streams, (n_steps, 3 if mdp.shaky else 1, n_agents))
 
 
 def run_episodes(
-    mdp: TreeMDP, tables: Tables, n_agents: int, streams: Streams, parent_return: str
+    mdp: TreeMDP, tables: Tables, u: np.ndarray, parent_return: str | None = None
 ) -> Episodes:
-    """Roll out the current policies, ``n_agents`` episodes per lane, all lanes at once.
+    """Roll out the current policies, all lanes at once, with uniforms ``u`` (lanes, steps,
+    1 or 3, agents) from ``episode_uniforms``.
 
-    States the tables have not seen act with the initial logits; ``returns`` is the true
-    return of each episode (``ToyConfig.parent_return``).
+    Unvisited states act with the initial logits (row 0). With ``parent_return`` the true
+    return of each episode is computed too (``ToyConfig.parent_return``). Without the parent
+    action every episode lasts exactly ``depth`` steps, which needs no bookkeeping.
     """
-    n_lanes = streams.n_lanes
-    lanes = np.broadcast_to(np.arange(n_lanes)[:, None], (n_lanes, n_agents))
-    node = np.zeros((n_lanes, n_agents), dtype=np.int64)
+    base = tables.lane_base[:, None]
+    node = np.zeros((u.shape[0], u.shape[3]), dtype=np.int64)
     deepest = np.zeros_like(node)
     alive = np.ones(node.shape, dtype=bool)
-    final = node  # where each episode ends: a leaf, or wherever the horizon stops it
+    final = node
     steps = []
-    for _ in range(mdp.horizon):
-        rows = tables.rows(lanes, node)
-        u = streams.uniform(n_agents, 3)
-        chosen = updates.sample_actions(tables.read("logits", rows), u[..., 0])
-        executed = mdp.executed_action(chosen, u[..., 1], u[..., 2])
-        next_node, _, terminated, next_deepest = mdp.step_batch(node, executed, deepest)
-        steps.append((node, executed, next_node, terminated, alive))
+    for t in range(u.shape[1]):
+        key = base + node
+        weights = np.take(tables.weights, np.take(tables.index, key), axis=0)
+        chosen, _ = updates.sample_actions(weights, u[:, t, 0])
+        action = mdp.executed_action(chosen, u[:, t, 1], u[:, t, 2]) if mdp.shaky else chosen
+        if not mdp.parent_action:
+            node = mdp.next_node(node, action)
+            steps.append((key, action, node))
+            continue
+        next_node, _, done, next_deepest = mdp.step_batch(node, action, deepest)
+        steps.append((key, action, next_node, done, alive))
         deepest = np.where(alive, next_deepest, deepest)
         final = np.where(alive, next_node, final)
-        alive = alive & ~terminated
-        # finished agents park at the root so that no lookup ever sees a leaf id
-        node = np.where(alive, next_node, 0)
+        alive = alive & ~done
         if not alive.any():
             break
-    returns = deepest if parent_return == "deepest" else mdp.path_level(final)
+        node = np.where(alive, next_node, 0)  # finished agents park at the root
+    if not mdp.parent_action:
+        key, action, next_node = (np.stack(column, axis=-1) for column in zip(*steps, strict=True))
+        done = np.zeros(key.shape, dtype=bool)
+        done[..., -1] = True
+        return Episodes(key, action, next_node, done, np.ones_like(done), None)
     columns = (np.stack(column, axis=-1) for column in zip(*steps, strict=True))
-    node, action, next_node, done, valid = columns
-    return Episodes(node, action, next_node, done, valid, returns.astype(np.float64))
+    returns = None
+    if parent_return is not None:
+        returns = deepest if parent_return == "deepest" else mdp.path_level(final)
+        returns = returns.astype(np.float64)
+    return Episodes(*columns, returns=returns)
 
 
 class LaneLearner:
@@ -95,64 +112,60 @@ class LaneLearner:
         policy_lrs: np.ndarray | None = None,
     ) -> None:
         check_method(method)
-        self.config = config
+        self.config = c = config
         self.method = method
         self.mdp = make_tree(config)
         self.n_lanes = len(seeds)
-        lr = np.full(self.n_lanes, config.policy_lr) if policy_lrs is None else policy_lrs
-        self.policy_lr = np.asarray(lr, dtype=np.float64)[:, None, None]
-        self.lanes = np.arange(self.n_lanes)[:, None]
+        lr = np.full(self.n_lanes, c.policy_lr) if policy_lrs is None else policy_lrs
+        self.policy_lr = np.asarray(lr, dtype=np.float64)
         self.tables = Tables(
-            self.mdp.n_internal,
-            self.mdp.n_actions,
-            config.init_q,
-            config.init_reward,
-            config.init_logit,
+            self.n_lanes, self.mdp.n_internal, self.mdp.n_actions, c.init_q, c.init_reward
         )
         demo = self.mdp.expert_demo()
-        self.expert_state = self.tables.add(self.lanes, demo.node[None, :])
-        self.expert_next = np.where(demo.done, -1, np.roll(self.expert_state, -1, axis=1))
-        self.expert_next_action = np.maximum(demo.next_action, 0)
-        self.expert_done = demo.done
-        self.replay = Replay(self.n_lanes, config.rollouts * self.mdp.horizon * 16)
-        self.train_streams = Streams(seeds, stream=0)
-        self.eval_streams = Streams(seeds, stream=1)
-        self.exact_return = not config.parent_action
+        lanes = np.arange(self.n_lanes)[:, None]
+        self.expert_state = self.tables.add(self.tables.keys(lanes, demo.node[None, :]))
+        expert = np.zeros((self.n_lanes, self.mdp.depth, 4), dtype=np.int64)
+        expert[..., Replay.STATE] = self.expert_state
+        expert[..., Replay.ACTION] = demo.action
+        expert[:, :-1, Replay.NEXT] = self.expert_state[:, 1:]
+        expert[..., Replay.DONE] = demo.done
+        self.replay = Replay(expert, c.rollouts * self.mdp.depth * 64)
+        self.fraction = {"maxentirl": 0.0, "bc": 1.0}.get(method, c.expert_fraction)
+        self.n_expert = recipes.erb_split(c.batch_size, self.fraction)[0]
+        self.expert_slot_row = np.arange(c.batch_size) < self.n_expert
+        self.expert_slot = np.tile(self.expert_slot_row, self.n_lanes)
+        train_streams = Streams(seeds, stream=0)
+        self.rollout_u = episode_uniforms(self.mdp, train_streams, c.rollouts)
+        self.update_u = UniformBlocks(train_streams, (c.sac_updates, 2, c.batch_size))
+        self.eval_u = episode_uniforms(self.mdp, Streams(seeds, stream=1), c.eval_episodes)
 
     # ---- one iteration -------------------------------------------------------------------
 
     def iteration(self) -> None:
-        if self.method == "bc":
-            for _ in range(self.config.sac_updates):
-                self.bc_update()
-            return
-        self.reward_update(*self.collect())
-        for _ in range(self.config.sac_updates):
-            self.sac_update()
+        if self.method != "bc":
+            self.reward_update(*self.collect())
+        self.sac_updates()
 
     def collect(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Fresh learner episodes: register their states, add them to the replay buffer, and
         return their (state rows, actions, valid) for the reward update."""
-        c = self.config
-        ep = run_episodes(self.mdp, self.tables, c.rollouts, self.train_streams, c.parent_return)
-        lanes = np.broadcast_to(self.lanes[:, :, None], ep.node.shape)
-        rows = np.full(ep.node.shape, -1)
-        rows[ep.valid] = self.tables.add(lanes[ep.valid], ep.node[ep.valid])
+        ep = run_episodes(self.mdp, self.tables, self.rollout_u.next())
         inner = ep.valid & ~ep.done
-        next_rows = np.full(ep.node.shape, -1)
-        next_rows[inner] = self.tables.add(lanes[inner], ep.next_node[inner])
+        next_key = self.tables.lane_base[:, None, None] + ep.next_node
+        n_valid = int(ep.valid.sum())
+        rows = self.tables.add(np.concatenate([ep.key[ep.valid], next_key[inner]]))
+        state = np.zeros(ep.key.shape, dtype=np.int64)
+        state[ep.valid] = rows[:n_valid]
+        next_state = np.zeros_like(state)
+        next_state[inner] = rows[n_valid:]
+        transitions = np.stack([state, ep.action, next_state, ep.done], axis=-1)
         flat = (self.n_lanes, -1)
-        self.replay.extend(
-            ep.valid.reshape(flat),
-            state=rows.reshape(flat),
-            action=ep.action.reshape(flat),
-            next_state=next_rows.reshape(flat),
-            done=ep.done.reshape(flat),
-        )
-        return rows, ep.action, ep.valid
+        self.replay.extend(ep.valid.reshape(flat), transitions.reshape(*flat, 4))
+        return state, ep.action, ep.valid
 
     def reward_update(self, rows: np.ndarray, actions: np.ndarray, valid: np.ndarray) -> None:
-        """Eq. 14 on the demonstration's pairs and this iteration's learner pairs."""
+        """Eq. 14 on the demonstration's pairs and this iteration's learner pairs, weighted as
+        ``ToyConfig.reward_weighting`` says."""
         c = self.config
         n_actions = self.mdp.n_actions
         learner_pairs = (rows * n_actions + actions)[valid]
@@ -164,95 +177,102 @@ class LaneLearner:
         np.add.at(flat, expert_pairs, updates.reward_step(1.0, 0.0, c.reward_lr))
         np.add.at(flat, learner_pairs, updates.reward_step(0.0, learner_weight, c.reward_lr))
 
-    # ---- batches ---------------------------------------------------------------------------
+    # ---- the SAC updates -------------------------------------------------------------------
 
-    def sample_batch(self, expert_fraction: float) -> dict[str, np.ndarray]:
-        """A batch per lane: ``recipes.erb_split`` expert transitions first, then learner ones,
-        each drawn uniformly with replacement from that lane's data."""
-        n_expert, n_learner = recipes.erb_split(self.config.batch_size, expert_fraction)
-        u = self.train_streams.uniform(self.config.batch_size)
-        i_expert = (u[:, :n_expert] * self.mdp.depth).astype(np.int64)
-        i_learner = (u[:, n_expert:] * self.replay.size[:, None]).astype(np.int64)
-        expert = {
-            "state": self.expert_state,
-            "action": np.zeros_like(self.expert_state),
-            "next_state": self.expert_next,
-            "done": np.broadcast_to(self.expert_done, self.expert_state.shape),
-        }
-        batch = {
-            name: np.concatenate(
-                [
-                    np.take_along_axis(expert[name], i_expert, axis=1),
-                    np.take_along_axis(self.replay.data[name], i_learner, axis=1),
-                ],
-                axis=1,
-            )
-            for name in Replay.FIELDS
-        }
-        next_action = np.take_along_axis(
-            np.broadcast_to(self.expert_next_action, self.expert_state.shape), i_expert, axis=1
-        )
-        batch["expert_next_action"] = np.pad(next_action, ((0, 0), (0, n_learner)))
-        batch["is_expert"] = np.broadcast_to(np.arange(self.config.batch_size) < n_expert, u.shape)
-        return batch
-
-    def apply(self, name: str, rows: np.ndarray, steps: np.ndarray, actions=None) -> None:
-        """Add per-transition ``steps`` to table ``name`` at ``rows`` (and ``actions``), combined
-        as ``ToyConfig.step_normalisation`` says."""
-        table = getattr(self.tables, name)
-        n_actions = self.mdp.n_actions
+    def combine(self, index: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per-transition critic ``steps`` at flat ``index``, combined as
+        ``ToyConfig.step_normalisation`` says (see there), ready for ``np.add.at``."""
         how = self.config.step_normalisation
-        if actions is None:  # a whole row of logits per transition
-            index, values = rows.ravel(), steps.reshape(-1, n_actions)
-        else:
-            index, values = (rows * n_actions + actions).ravel(), steps.ravel()
-            table = table.reshape(-1)
         if how == "mean":
-            values = values / self.config.batch_size
-        elif how == "distinct":
+            return index, steps / self.config.batch_size
+        if how == "distinct":
             index, inverse, counts = np.unique(index, return_inverse=True, return_counts=True)
-            summed = np.zeros((len(index), *values.shape[1:]))
-            np.add.at(summed, inverse, values)
-            values = summed / counts.reshape(-1, *([1] * (values.ndim - 1)))
-        np.add.at(table, index, values)
+            return index, np.bincount(inverse, steps, minlength=len(index)) / counts
+        return index, steps
 
-    # ---- the updates -----------------------------------------------------------------------
+    def sac_updates(self) -> None:
+        """``sac_updates`` updates on fresh batches: a critic step (Eq. 9/11) then a policy step
+        (Eq. 13), or for ``bc`` a behaviour-cloning step."""
+        u = self.update_u.next()
+        scale, offset = self.slot_sampling()
+        n_demo = self.replay.n_expert
+        demo_offset = (np.arange(self.n_lanes) * n_demo)[:, None]
+        for j in range(self.config.sac_updates):
+            slots = (u[:, j, 0] * scale).astype(np.int64) + offset
+            batch = np.take(self.replay.data.reshape(-1, 4), slots.ravel(), axis=0)
+            if self.method != "bc":
+                self.critic_step(batch, u[:, j, 1].ravel())
+            demo = (u[:, j, 0, : self.n_expert] * n_demo).astype(np.int64) + demo_offset
+            counts = np.bincount(demo.ravel(), minlength=self.n_lanes * n_demo)
+            self.policy_step(batch[:, Replay.STATE], counts.reshape(self.n_lanes, n_demo))
 
-    def sac_update(self) -> None:
-        """One SAC update: the critic step (Eq. 9/11), then the policy step (Eq. 13)."""
+    def slot_sampling(self) -> tuple[np.ndarray, np.ndarray]:
+        """How uniforms map to flat replay rows this iteration: slot = floor(u * scale) + offset.
+        Per lane the first ``recipes.erb_split`` slots draw uniformly from the demonstration,
+        the others uniformly from that lane's learner transitions (with replacement)."""
+        n_demo = self.replay.n_expert
+        learner = (self.replay.size - n_demo)[:, None]
+        scale = np.where(self.expert_slot_row, n_demo, learner).astype(np.float64)
+        lane_start = (np.arange(self.n_lanes) * self.replay.capacity)[:, None]
+        return scale, lane_start + np.where(self.expert_slot_row, 0, n_demo)
+
+    def policy_step(self, state: np.ndarray, expert_counts: np.ndarray) -> None:
+        """Eq. 13 (or the BC step) at the states of a batch. The gradient depends on the state
+        only, so the expert slots are handled once per expert state, weighted by how often it
+        was drawn: the same sum as one step per slot, at a fraction of the cost."""
         c = self.config
-        fraction = 0.0 if self.method == "maxentirl" else c.expert_fraction
-        b = self.sample_batch(fraction)
         t = self.tables
-        q_next = t.q[np.maximum(b["next_state"], 0)]
-        logits_next = t.logits[np.maximum(b["next_state"], 0)]
-        sampled = updates.sample_actions(logits_next, self.train_streams.uniform(c.batch_size))
-        q_sa = t.q[b["state"], b["action"]]
+        learner = state.reshape(self.n_lanes, -1)[:, self.n_expert :]
+        n_demo = self.expert_state.shape[1] if c.policy_on_expert_states else 0
+        rows = np.concatenate([self.expert_state[:, :n_demo], learner], axis=1)
+        weight = np.concatenate([expert_counts[:, :n_demo], np.ones(learner.shape)], axis=1)
+        lr = np.broadcast_to(self.policy_lr[:, None], rows.shape).ravel()
+        rows, weight = rows.ravel(), weight.ravel()
+        if c.step_normalisation == "distinct":  # one step per distinct state
+            rows, first = np.unique(rows[weight > 0], return_index=True)
+            lr, weight = lr[weight > 0][first], np.ones(len(rows))
+        elif c.step_normalisation == "mean":
+            weight = weight / c.batch_size
+        pi, logp = updates.softmax_from_weights(
+            np.take(t.weights, rows, axis=0), np.take(t.logits, rows, axis=0)
+        )
+        if self.method == "bc":
+            gradient = updates.bc_gradient(pi, LEFTMOST)
+        else:
+            gradient = updates.policy_gradient_at(pi, logp, np.take(t.q, rows, axis=0), c.alpha)
+        t.add_to_logits(rows, (lr * weight)[:, None] * gradient)
+
+    def critic_step(self, batch: np.ndarray, u_next: np.ndarray) -> None:
+        """Eq. 9/11 on a batch (rows of replay data), with the SAC target (Eq. 8) or, on the
+        expert transitions of ``erb+eqb``, the EQB target (Eq. 10)."""
+        c = self.config
+        t = self.tables
+        n_actions = self.mdp.n_actions
+        state, action, next_state, done = (batch[:, k] for k in range(4))
+        sampled, total = updates.sample_actions(np.take(t.weights, next_state, axis=0), u_next)
+        sampled_index = next_state * n_actions + sampled
+        logp_sampled = t.logits.reshape(-1)[sampled_index] - np.log(total)
+        q_flat = t.q.reshape(-1)
+        sa = state * n_actions + action
+        eqb = self.method == "erb+eqb"
+        use_eqb = self.expert_slot & (done == 0) if eqb else None
+        logp_expert = None
+        if eqb and c.eqb_entropy == "kept":
+            logp_expert = t.logits.reshape(-1)[next_state * n_actions + LEFTMOST] - np.log(total)
         target = updates.critic_targets(
-            reward=t.reward[b["state"], b["action"]],
-            done=b["done"].astype(np.float64),
-            q_next=q_next,
-            logits_next=logits_next,
-            sampled_next=sampled,
-            expert_next=b["expert_next_action"],
-            use_eqb=b["is_expert"] & ~b["done"] & (self.method == "erb+eqb"),
+            reward=t.reward.reshape(-1)[sa],
+            done=done.astype(np.float64),
+            q_sampled=q_flat[sampled_index],
+            logp_sampled=logp_sampled,
+            q_expert=q_flat[next_state * n_actions + LEFTMOST] if eqb else None,
+            logp_expert=logp_expert,
+            use_eqb=use_eqb,
             gamma=c.gamma,
             alpha=c.alpha,
             alpha_expert=c.alpha_expert,
-            keep_eqb_entropy=c.eqb_entropy == "kept",
         )
-        self.apply("q", b["state"], updates.td_step(q_sa, target, c.q_lr), b["action"])
-        states = b["state"]
-        if not c.policy_on_expert_states:  # the learner part of the batch only
-            states = states[:, recipes.erb_split(c.batch_size, fraction)[0] :]
-        gradient = updates.policy_gradient(t.logits[states], t.q[states], c.alpha)
-        self.apply("logits", states, self.policy_lr * gradient)
-
-    def bc_update(self) -> None:
-        """Behaviour cloning: one ascent step on log pi(a_E|s_E) over a batch of expert pairs."""
-        b = self.sample_batch(1.0)
-        gradient = updates.bc_gradient(self.tables.logits[b["state"]], b["action"])
-        self.apply("logits", b["state"], self.policy_lr * gradient)
+        index, steps = self.combine(sa, updates.td_step(q_flat[sa], target, c.q_lr))
+        np.add.at(q_flat, index, steps)
 
     # ---- evaluation ------------------------------------------------------------------------
 
@@ -264,11 +284,13 @@ class LaneLearner:
         p_j = (1 - shaky) pi(0|path node j) + shaky / n_actions. With the parent action it is a
         Monte-Carlo mean over ``eval_episodes`` episodes.
         """
-        if self.exact_return:
-            pi_left = np.exp(updates.log_softmax(self.tables.logits[self.expert_state]))[..., 0]
+        if not self.mdp.parent_action:
+            weights = self.tables.weights[self.expert_state]
+            pi_left = weights[..., LEFTMOST] / updates.row_sum(weights)
             p = (1 - self.mdp.shaky) * pi_left + self.mdp.shaky / self.mdp.n_actions
             return np.cumprod(p, axis=1).sum(axis=1), np.zeros(self.n_lanes)
         c = self.config
-        r = run_episodes(self.mdp, self.tables, c.eval_episodes, self.eval_streams, c.parent_return)
-        se = r.returns.std(axis=1, ddof=1) / np.sqrt(c.eval_episodes) if c.eval_episodes > 1 else 0
-        return r.returns.mean(axis=1), np.broadcast_to(se, (self.n_lanes,))
+        episodes = run_episodes(self.mdp, self.tables, self.eval_u.next(), c.parent_return)
+        returns = episodes.returns
+        se = returns.std(axis=1, ddof=1) / np.sqrt(c.eval_episodes) if c.eval_episodes > 1 else 0
+        return returns.mean(axis=1), np.broadcast_to(se, (self.n_lanes,))

@@ -9,7 +9,7 @@ import numpy as np
 
 from toytree.config import ToyConfig, check_method
 from toytree.learner import LaneLearner, make_tree
-from toytree.updates import log_softmax
+from toytree.updates import softmax_parts
 
 
 class TrainingDiverged(ArithmeticError):
@@ -41,7 +41,7 @@ class Snapshot:
 
     def policy(self, nodes: Sequence[int] | np.ndarray) -> np.ndarray:
         """pi(.|node) of the softmax policy at any nodes: (len(nodes), actions)."""
-        return np.exp(log_softmax(self.values("logits", nodes)))
+        return softmax_parts(self.values("logits", nodes))[0]
 
 
 @dataclass(frozen=True)

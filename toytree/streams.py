@@ -39,3 +39,24 @@ class Streams:
         positions = np.arange(size, dtype=np.uint64) + np.uint64(self._counter << 32)
         bits = _splitmix64(self._lane_keys[:, None] ^ _splitmix64(positions)[None, :])
         return ((bits >> np.uint64(11)).astype(np.float64) * 2.0**-53).reshape(-1, *shape)
+
+
+class UniformBlocks:
+    """Draws of one shape served from blocks of ``per_block``: one hash pass per block instead
+    of one per draw (the hash costs a few dozen numpy calls). Deterministic: the block size is
+    fixed, so every lane sees the same numbers whatever else runs."""
+
+    def __init__(self, streams: Streams, shape: tuple[int, ...], per_block: int = 64) -> None:
+        self._streams = streams
+        self._shape = shape
+        self._per_block = per_block
+        self._block = np.empty((streams.n_lanes, 0, *shape))
+        self._next = 0
+
+    def next(self) -> np.ndarray:
+        """The next draw, an array (n_lanes, *shape) of floats in [0, 1)."""
+        if self._next == self._block.shape[1]:
+            self._block = self._streams.uniform(self._per_block, *self._shape)
+            self._next = 0
+        self._next += 1
+        return self._block[:, self._next - 1]

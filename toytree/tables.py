@@ -1,108 +1,126 @@
 """The learner's tables, Q(s, a), r(s, a) and the policy logits v_pi(s, a), for many lanes.
 
-A lane is one independent learner (a seed, or a seed with its own eta_pi). Rows exist only for
-the (lane, node) pairs a lane has visited, so memory grows with the states actually seen; an
-unvisited node reads the initial values. This keeps b = 15 (813,616 inner nodes, 12.2 million
-(s, a) pairs per lane) cheap. Rows are found by binary search on sorted keys
-``lane * n_internal + node``.
+A lane is one independent learner (a seed, or a seed with its own eta_pi). Table rows exist
+only for the (lane, node) pairs a lane has visited, so the tables grow with the states actually
+seen. Finding a node's row is one gather in a dense int32 index over the heap ids (4 bytes per
+inner node and lane: 3.3 MB for b = 15, depth 6, where a dense float table of Q alone would be
+98 MB). Row 0 holds the initial values and is never updated: every unvisited node reads it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+INDEX_BYTES_LIMIT = 1 << 30
+
 
 class Tables:
-    """Q, r and v_pi rows for the visited (lane, node) pairs of ``n_lanes`` learners."""
+    """Q, r and v_pi rows for the visited (lane, node) pairs of ``n_lanes`` learners; the
+    policy starts uniform (all logits 0)."""
+
+    NAMES = ("q", "reward", "logits", "weights")
 
     def __init__(
-        self, n_internal: int, n_actions: int, init_q: float, init_reward: float, init_logit: float
+        self,
+        n_lanes: int,
+        n_internal: int,
+        n_actions: int,
+        init_q: float,
+        init_reward: float,
     ) -> None:
+        if 4 * n_lanes * n_internal > INDEX_BYTES_LIMIT:
+            raise ValueError(
+                f"a tree with {n_internal} inner nodes is too large for {n_lanes} learners"
+            )
         self.n_internal = n_internal
         self.n_actions = n_actions
-        self.init = {"q": init_q, "reward": init_reward, "logits": init_logit}
-        self._keys = np.empty(0, dtype=np.int64)  # sorted
-        self._key_rows = np.empty(0, dtype=np.int64)
-        self.n_rows = 0
-        self.q = np.empty((0, n_actions))
-        self.reward = np.empty((0, n_actions))
-        self.logits = np.empty((0, n_actions))
+        # ``weights`` caches exp(logits): sampling and the policy gradient read it, so the
+        # exponential is computed once per update of a row instead of once per read
+        self.init = {"q": init_q, "reward": init_reward, "logits": 0.0, "weights": 1.0}
+        self.index = np.zeros(n_lanes * n_internal, dtype=np.int32)
+        self.lane_base = np.arange(n_lanes, dtype=np.int64) * n_internal
+        self.n_rows = 1
+        for name in self.NAMES:
+            setattr(self, name, np.full((256, n_actions), self.init[name]))
 
-    def rows(self, lanes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-        """Row of each (lane, node), or -1 where that lane has not visited the node."""
-        keys = lanes * self.n_internal + nodes
-        if self.n_rows == 0:
-            return np.full(keys.shape, -1, dtype=np.int64)
-        at = np.minimum(np.searchsorted(self._keys, keys), self.n_rows - 1)
-        return np.where(self._keys[at] == keys, self._key_rows[at], -1)
+    def keys(self, lanes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """Flat index keys of (lane, node) pairs (``lanes`` broadcast against ``nodes``)."""
+        return self.lane_base[lanes] + nodes
 
-    def add(self, lanes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-        """Rows of each (lane, node), creating initial rows for the ones never seen before."""
-        found = self.rows(lanes, nodes)
-        new_keys = np.unique((lanes * self.n_internal + nodes)[found < 0])
-        if new_keys.size:
-            new_rows = self.n_rows + np.arange(new_keys.size)
-            at = np.searchsorted(self._keys, new_keys)
-            self._keys = np.insert(self._keys, at, new_keys)
-            self._key_rows = np.insert(self._key_rows, at, new_rows)
-            self._grow(self.n_rows + new_keys.size)
-            found = self.rows(lanes, nodes)
-        return found
+    def rows(self, keys: np.ndarray) -> np.ndarray:
+        """Row of each key; 0 (the initial values) where the lane has not visited the node."""
+        return self.index[keys]
 
-    def read(self, name: str, rows: np.ndarray) -> np.ndarray:
-        """Table ``name`` (q, reward or logits) at ``rows``, initial values where a row is -1."""
-        values = getattr(self, name)[np.maximum(rows, 0)]
-        return np.where((rows >= 0)[..., None], values, self.init[name])
+    def add(self, keys: np.ndarray) -> np.ndarray:
+        """Rows of each key, creating rows (initial values) for the pairs never seen before."""
+        rows = self.index[keys]
+        new = np.unique(keys[rows == 0])
+        if new.size:
+            self.index[new] = np.arange(self.n_rows, self.n_rows + new.size, dtype=np.int32)
+            self._grow(self.n_rows + new.size)
+            rows = self.index[keys]
+        return rows
+
+    def add_to_logits(self, rows: np.ndarray, steps: np.ndarray) -> None:
+        """logits[rows] += steps (rows may repeat: their steps add up), then refresh weights."""
+        n_actions = self.n_actions
+        index = rows[:, None] * n_actions + np.arange(n_actions)
+        np.add.at(self.logits.reshape(-1), index.ravel(), steps.ravel())
+        self.weights[rows] = np.exp(np.take(self.logits, rows, axis=0))
 
     def lane_rows(self, lane: int) -> tuple[np.ndarray, np.ndarray]:
         """The nodes a lane has visited (sorted) and their rows."""
-        lo, hi = np.searchsorted(self._keys, [lane * self.n_internal, (lane + 1) * self.n_internal])
-        return self._keys[lo:hi] - lane * self.n_internal, self._key_rows[lo:hi]
+        index = self.index[self.lane_base[lane] : self.lane_base[lane] + self.n_internal]
+        nodes = np.flatnonzero(index)
+        return nodes, index[nodes].astype(np.int64)
 
     def _grow(self, n_rows: int) -> None:
-        if n_rows > len(self.q):
-            capacity = max(n_rows, 2 * len(self.q), 64)
-            for name, init in self.init.items():
-                setattr(self, name, _extended(getattr(self, name), capacity, init))
+        capacity = len(self.q)
+        if n_rows > capacity:
+            capacity = max(n_rows, 2 * capacity)
+            for name in self.NAMES:
+                table = getattr(self, name)
+                wider = np.full((capacity, self.n_actions), self.init[name])
+                wider[: len(table)] = table
+                setattr(self, name, wider)
         self.n_rows = n_rows
 
 
-def _extended(table: np.ndarray, capacity: int, init: float) -> np.ndarray:
-    out = np.full((capacity, table.shape[1]), init)
-    out[: len(table)] = table
-    return out
-
-
 class Replay:
-    """Every learner transition so far, per lane (a buffer that is never reset, as in f-IRL).
+    """Every transition each lane may sample, as table rows: the expert's demonstration first
+    (a fixed prefix of ``n_expert`` slots), then every learner transition so far (a buffer that
+    is never reset, as in f-IRL). Columns of ``data``: state row, action, next-state row (0 at
+    a leaf, whose value is never used), done."""
 
-    Stored as rows: ``state`` and ``next_state`` index the Tables (``next_state`` is -1 at a
-    leaf), so a SAC update needs no lookups. Lanes may hold different numbers of transitions.
-    """
+    STATE, ACTION, NEXT, DONE = range(4)
 
-    FIELDS = ("state", "action", "next_state", "done")
+    def __init__(self, expert: np.ndarray, capacity: int) -> None:
+        n_lanes, self.n_expert, _ = expert.shape
+        self.data = np.zeros((n_lanes, max(capacity, 2 * self.n_expert), 4), dtype=np.int64)
+        self.data[:, : self.n_expert] = expert
+        self.size = np.full(n_lanes, self.n_expert, dtype=np.int64)
 
-    def __init__(self, n_lanes: int, capacity: int) -> None:
-        self.size = np.zeros(n_lanes, dtype=np.int64)
-        self.data = {
-            name: np.zeros((n_lanes, capacity), dtype=bool if name == "done" else np.int64)
-            for name in self.FIELDS
-        }
+    @property
+    def capacity(self) -> int:
+        return self.data.shape[1]
 
-    def extend(self, valid: np.ndarray, **columns: np.ndarray) -> None:
-        """Append the ``valid`` entries of each lane's row of ``columns`` (shape (lanes, k))."""
-        position = self.size[:, None] + np.cumsum(valid, axis=1) - 1
-        lane = np.broadcast_to(np.arange(len(valid))[:, None], valid.shape)
-        needed = int((self.size + valid.sum(axis=1)).max())
-        if needed > self.data["state"].shape[1]:
-            self._grow(needed)
-        for name in self.FIELDS:
-            self.data[name][lane[valid], position[valid]] = columns[name][valid]
-        self.size += valid.sum(axis=1)
+    def extend(self, valid: np.ndarray, transitions: np.ndarray) -> None:
+        """Append, per lane, the transitions (lanes, k, 4) where ``valid`` (lanes, k)."""
+        counts = valid.sum(axis=1)
+        needed = int((self.size + counts).max())
+        if needed > self.capacity:
+            wider = np.zeros((len(self.data), max(needed, 2 * self.capacity), 4), dtype=np.int64)
+            wider[:, : self.capacity] = self.data
+            self.data = wider
+        start = int(self.size[0])
+        if valid.all() and (self.size == start).all():  # the same slice for every lane
+            self.data[:, start : start + valid.shape[1]] = transitions
+        else:
+            position = self.size[:, None] + np.cumsum(valid, axis=1) - 1
+            lane = np.broadcast_to(np.arange(len(valid))[:, None], valid.shape)
+            self.data[lane[valid], position[valid]] = transitions[valid]
+        self.size += counts
 
-    def _grow(self, needed: int) -> None:
-        capacity = max(needed, 2 * self.data["state"].shape[1])
-        for name, column in self.data.items():
-            wider = np.zeros((column.shape[0], capacity), dtype=column.dtype)
-            wider[:, : column.shape[1]] = column
-            self.data[name] = wider
+    def flat_index(self, lane_slot: np.ndarray) -> np.ndarray:
+        """Rows of ``data.reshape(-1, 4)`` for slot numbers (lanes, k) of each lane."""
+        return lane_slot + (np.arange(len(self.data)) * self.capacity)[:, None]

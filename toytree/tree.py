@@ -112,9 +112,9 @@ class TreeMDP:
 
     def next_node(self, nodes: np.ndarray, actions: np.ndarray) -> np.ndarray:
         """Where executing ``actions`` at ``nodes`` leads (children, or the parent for action b)."""
-        nodes = np.asarray(nodes, dtype=np.int64)
-        actions = np.asarray(actions, dtype=np.int64)
-        child = self.branching * nodes + 1 + actions
+        child = self.branching * nodes + (actions + 1)
+        if not self.parent_action:
+            return child
         parent = np.maximum(nodes - 1, 0) // self.branching  # the root's parent is the root
         return np.where(actions == self.branching, parent, child)
 

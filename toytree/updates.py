@@ -1,8 +1,14 @@
 """The tabular learner's updates, Section 6 (Eq. 8-14), as pure numpy functions.
 
-The critic targets themselves (SAC's y, Eq. 8/1, and EQB's y_E, Eq. 10/4) come from
+The critic targets themselves (SAC's y, Eq. 8, and EQB's y_E, Eq. 10) come from
 ``toytree.recipes``; this module adds the tabular steps around them. Arrays carry the actions
-on their last axis; any leading axes (lanes, batch) broadcast.
+on their last axis; leading axes (lanes, batch) broadcast.
+
+Softmax logits are exponentiated without the usual max-shift, because that shift costs a
+reduction per call and is not needed here: every update of the logits (Eq. 13, and the BC
+gradient) sums to zero over actions, so each state's logits keep their initial sum and stay
+within a few tens of units of it in any run that does not diverge. A run that does diverge
+produces inf/NaN, which training reports as an error.
 """
 
 from __future__ import annotations
@@ -12,76 +18,103 @@ import numpy as np
 from toytree import recipes
 
 
-def log_softmax(logits: np.ndarray) -> np.ndarray:
-    """log pi(a|s) of the softmax policy with logits v_pi (Section 6)."""
-    shifted = logits - logits.max(axis=-1, keepdims=True)
-    return shifted - np.log(np.exp(shifted).sum(axis=-1, keepdims=True))
+def row_sum(x: np.ndarray) -> np.ndarray:
+    """Sum over the last (action) axis. ``einsum`` is several times faster than ``sum`` along a
+    short axis, and unlike a BLAS product its result for a row never depends on the other
+    rows, which keeps a seed's curve bit-identical whatever runs beside it."""
+    return np.einsum("...j->...", x)
 
 
-def sample_actions(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """a ~ softmax(logits), by inverting the CDF at uniforms ``u`` (shape: logits minus last)."""
-    cdf = np.cumsum(np.exp(log_softmax(logits)), axis=-1)
-    return np.minimum((cdf < u[..., None]).sum(axis=-1), logits.shape[-1] - 1)
+def softmax_parts(logits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """pi(.|s) and log pi(.|s) of the softmax policy with logits v_pi (Section 6)."""
+    return softmax_from_weights(np.exp(logits), logits)
+
+
+def softmax_from_weights(weights: np.ndarray, logits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """pi and log pi from the logits and their exponentials ``weights`` = exp(v_pi)."""
+    total = row_sum(weights)[..., None]
+    return weights / total, logits - np.log(total)
+
+
+def sample_actions(weights: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a ~ pi(.|s) proportional to ``weights`` = exp(v_pi), by inverting the CDF at uniforms
+    ``u`` (one per row, shape: weights minus the last axis). Returns the actions and the
+    normaliser sum exp(v_pi)."""
+    cdf = np.cumsum(weights, axis=-1)
+    total = cdf[..., -1]
+    # the first action whose cumulative weight reaches u * total (the last one always does)
+    return np.argmin(cdf < (u * total)[..., None], axis=-1), total
+
+
+def pick(values: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """values[..., actions] elementwise: the entry of each row at its own action."""
+    n_actions = values.shape[-1]
+    flat = np.arange(actions.size).reshape(actions.shape) * n_actions + actions
+    return np.ascontiguousarray(values).reshape(-1)[flat]
 
 
 def policy_objective(logits: np.ndarray, q: np.ndarray, alpha: float) -> np.ndarray:
     """Eq. 12:  J(s) = E_{a ~ pi(.|s)}[Q(s, a) - alpha log pi(a|s)]  (the soft value of pi)."""
-    logp = log_softmax(logits)
-    return (np.exp(logp) * (q - alpha * logp)).sum(axis=-1)
+    pi, logp = softmax_parts(logits)
+    return row_sum(pi * (q - alpha * logp))
 
 
 def policy_gradient(logits: np.ndarray, q: np.ndarray, alpha: float) -> np.ndarray:
-    """Exact gradient of Eq. 12 with respect to the logits v_pi, used by Eq. 13:
+    """Exact gradient of Eq. 12 with respect to the logits v_pi, as used by Eq. 13:
 
         dJ/dv_j = pi_j (Q_j - alpha log pi_j - J),
 
     (the derivative of -alpha log pi sums to zero under pi, so it leaves no extra term).
+    The gradient sums to zero over actions.
     """
-    logp = log_softmax(logits)
-    pi = np.exp(logp)
+    return policy_gradient_at(*softmax_parts(logits), q, alpha)
+
+
+def policy_gradient_at(pi: np.ndarray, logp: np.ndarray, q: np.ndarray, alpha: float):
+    """``policy_gradient`` from pi and log pi already computed."""
     soft_q = q - alpha * logp
-    return pi * (soft_q - (pi * soft_q).sum(axis=-1, keepdims=True))
+    return pi * (soft_q - row_sum(pi * soft_q)[..., None])
 
 
-def bc_gradient(logits: np.ndarray, action: np.ndarray) -> np.ndarray:
-    """Behaviour cloning: gradient of log pi(a_E|s) with respect to the logits, onehot - pi."""
-    onehot = np.arange(logits.shape[-1]) == np.asarray(action)[..., None]
-    return onehot - np.exp(log_softmax(logits))
+def bc_gradient(pi: np.ndarray, action: np.ndarray | int) -> np.ndarray:
+    """Behaviour cloning: gradient of log pi(a_E|s) with respect to the logits, onehot - pi
+    (``pi``: the policy's probabilities at s)."""
+    onehot = np.arange(pi.shape[-1]) == np.asarray(action)[..., None]
+    return onehot - pi
 
 
 def critic_targets(
     reward: np.ndarray,
     done: np.ndarray,
-    q_next: np.ndarray,
-    logits_next: np.ndarray,
-    sampled_next: np.ndarray,
-    expert_next: np.ndarray,
-    use_eqb: np.ndarray,
+    q_sampled: np.ndarray,
+    logp_sampled: np.ndarray,
+    q_expert: np.ndarray | None,
+    logp_expert: np.ndarray | None,
+    use_eqb: np.ndarray | None,
     gamma: float,
     alpha: float,
     alpha_expert: float,
-    keep_eqb_entropy: bool,
 ) -> np.ndarray:
-    """Targets of Eq. 8 (SAC) and, where ``use_eqb``, Eq. 10 (EQB) for a batch of transitions.
+    """Critic targets for a batch: Eq. 8 (SAC), and Eq. 10 (EQB) where ``use_eqb``.
 
-    ``q_next`` and ``logits_next`` are the rows of s' (any finite filler at leaves, where
-    ``done`` is 1); ``sampled_next`` is a~' ~ pi(.|s'); ``expert_next`` is a'_E (any valid action
-    where ``use_eqb`` is False).
+    ``q_sampled`` and ``logp_sampled`` are Q(s', a~') and log pi(a~'|s') at a~' ~ pi(.|s');
+    ``q_expert`` is Q(s', a'_E). ``use_eqb`` None means plain SAC targets everywhere.
+    ``logp_expert`` (log pi(a'_E|s')) given means EQB keeps the appendix's entropy terms;
+    None means Eq. 10 as the paper uses it.
     """
-    logp_next = log_softmax(logits_next)
-    q_pi = np.take_along_axis(q_next, sampled_next[..., None], axis=-1)[..., 0]
-    logp_pi = np.take_along_axis(logp_next, sampled_next[..., None], axis=-1)[..., 0]
-    q_expert = np.take_along_axis(q_next, expert_next[..., None], axis=-1)[..., 0]
-    if not keep_eqb_entropy:
+    if use_eqb is None:
+        return recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha)
+    if logp_expert is None:
         return recipes.bootstrapped_target(
-            reward, done, q_pi, logp_pi, q_expert, use_eqb, gamma, alpha, alpha_expert
+            reward, done, q_sampled, logp_sampled, q_expert, use_eqb, gamma, alpha, alpha_expert
         )
-    logp_expert = np.take_along_axis(logp_next, expert_next[..., None], axis=-1)[..., 0]
-    v_kept = recipes.eqb_value_with_entropy(q_expert, logp_expert, q_pi, logp_pi, alpha_expert)
+    v_kept = recipes.eqb_value_with_entropy(
+        q_expert, logp_expert, q_sampled, logp_sampled, alpha_expert
+    )
     return np.where(
         use_eqb,
         recipes.eqb_target(reward, done, v_kept, gamma),
-        recipes.sac_target(reward, done, q_pi, logp_pi, gamma, alpha),
+        recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha),
     )
 
 
@@ -90,12 +123,7 @@ def td_step(q_sa: np.ndarray, target: np.ndarray, q_lr: float) -> np.ndarray:
     return q_lr * (target - q_sa)
 
 
-def reward_step(
-    expert_visits: np.ndarray, learner_visits: np.ndarray, reward_lr: float
-) -> np.ndarray:
-    """Eq. 14: raise r on expert pairs and lower it on learner pairs, by eta_r times the weights.
-
-    ``expert_visits`` and ``learner_visits`` are the pair weights chosen by
-    ``ToyConfig.reward_weighting`` (per-trajectory visit means, set indicators or raw counts).
-    """
-    return reward_lr * (expert_visits - learner_visits)
+def reward_step(expert_weight: float, learner_weight: float, reward_lr: float) -> float:
+    """Eq. 14: r(s, a) += eta_r (w_E(s, a) - w_L(s, a)), raising r on expert pairs and lowering
+    it on learner pairs; the weights w are chosen by ``ToyConfig.reward_weighting``."""
+    return reward_lr * (expert_weight - learner_weight)
