@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-FIELDS = ("obs", "act", "rew", "next_obs", "done")
-
 
 class ReplayBuffer:
     def __init__(self, obs_dim: int, act_dim: int, capacity: int):

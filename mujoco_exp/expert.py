@@ -19,6 +19,7 @@ from tqdm import tqdm
 from mujoco_exp.config import ExpertConfig
 from mujoco_exp.envs import evaluate
 from mujoco_exp.learner import Learner
+from mujoco_exp.nets import Actor, NumpyActor
 from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
 from mujoco_exp.sac import UpdateInfo
 
@@ -88,10 +89,9 @@ def train_expert(config: ExpertConfig) -> RunDir:
     return run
 
 
-def load_actor_file(path: str):
-    """(env id, act function) of an ``actor.pt`` written by ``train-expert``."""
-    from mujoco_exp.nets import Actor, NumpyActor
-
+def load_actor_file(path: str) -> tuple[dict, NumpyActor]:
+    """(saved dict: env id, dims, steps, seed; the actor as a numpy policy) of an ``actor.pt``
+    written by ``train-expert``."""
     try:
         saved = torch.load(path, weights_only=False, map_location="cpu")
         actor = Actor(saved["obs_dim"], saved["act_dim"], saved["hidden"], saved["act_limit"])

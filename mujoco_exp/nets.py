@@ -57,13 +57,6 @@ class Actor(nn.Module):
         u = mu if deterministic else mu + log_std.exp() * torch.randn_like(mu)
         return self.act_limit * torch.tanh(u), tanh_gaussian_logp(u, mu, log_std)
 
-    def log_prob(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """log pi(action|obs) of a given action (for the EQB variant with entropy terms)."""
-        h = self.body(obs)
-        mu, log_std = self.mu(h), self.log_std(h).clamp(LOG_STD_MIN, LOG_STD_MAX)
-        u = torch.atanh((action / self.act_limit).clamp(-0.999999, 0.999999))
-        return tanh_gaussian_logp(u, mu, log_std)
-
 
 class TwinQ(nn.Module):
     """Q_1 and Q_2 as one stacked MLP: weights of shape (2, in, out), evaluated with baddbmm."""
