@@ -50,6 +50,10 @@ class ExpertConfig(SACConfig):
     steps: int = _doc(1_000_000, "environment steps in total")
     eval_every: int = _doc(10_000, "environment steps between evaluations (curve rows)")
     checkpoint_every: int = _doc(50_000, "environment steps between checkpoints")
+    checkpoint_minutes: float = _doc(10.0, "at most this many minutes between checkpoints")
+
+    # May change when a run is continued: they change neither its rows nor its results.
+    MUTABLE = ("steps", "checkpoint_every", "checkpoint_minutes")
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
 
@@ -100,7 +104,7 @@ def validate(config: SACConfig | DemosConfig) -> None:
         return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
     if isinstance(config, ExpertConfig):
-        positive += ["steps", "eval_every", "checkpoint_every"]
+        positive += ["steps", "eval_every", "checkpoint_every", "checkpoint_minutes"]
     if isinstance(config, IRLConfig):
         positive += ["iterations", "sac_steps", "learner_episodes", "horizon", "reward_hidden",
                      "reward_lr", "expert_episodes", "disc_steps", "disc_batch", "disc_lr"]

@@ -37,7 +37,7 @@ def save_actor(run: RunDir, learner: Learner) -> None:
 def train_expert(config: ExpertConfig) -> RunDir:
     torch.set_num_threads(1)
     learner = Learner(config)  # checks the env before the run folder is touched
-    run = RunDir(config.out, config, kind="expert", budget="steps")
+    run = RunDir(config.out, config, kind="expert", mutable=ExpertConfig.MUTABLE)
     state = run.load()
     elapsed, last_checkpoint = 0.0, 0
     if state is not None:
@@ -57,7 +57,7 @@ def train_expert(config: ExpertConfig) -> RunDir:
                   "losses": losses}, n_rows)
         save_actor(run, learner)
 
-    start = time.time()
+    start = last_checkpoint_time = time.time()
     bar = tqdm(total=config.steps, initial=learner.total_steps, desc=f"expert {config.env}",
                unit="step", smoothing=0.05, mininterval=5)
     while learner.total_steps < config.steps:
@@ -79,10 +79,11 @@ def train_expert(config: ExpertConfig) -> RunDir:
                             "alpha": learner.sac.alpha})
             n_rows += 1
             bar.set_postfix(det=round(ev["det_return_mean"]), stoch=round(ev["stoch_return_mean"]))
-        between_episodes = learner.obs is None
-        if between_episodes and learner.total_steps - last_checkpoint >= config.checkpoint_every:
+        due = (learner.total_steps - last_checkpoint >= config.checkpoint_every
+               or time.time() - last_checkpoint_time >= 60 * config.checkpoint_minutes)
+        if due and learner.obs is None:  # between episodes, so a resume continues exactly
             checkpoint()
-            last_checkpoint = learner.total_steps
+            last_checkpoint, last_checkpoint_time = learner.total_steps, time.time()
     bar.close()
     if last_checkpoint != learner.total_steps or state is None:
         checkpoint()

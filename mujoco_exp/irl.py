@@ -181,7 +181,7 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     """Run (or resume) an IRL run folder until ``config.iterations`` iterations are done."""
     torch.set_num_threads(1)
     irl = IRLRun(config)  # checks env and demos before the run folder is touched
-    run = RunDir(config.out, config, kind="irl", budget="iterations")
+    run = RunDir(config.out, config, kind="irl", mutable=("iterations",))
     state = run.load()
     if state is not None:
         irl.load_state_dict(state["irl"])

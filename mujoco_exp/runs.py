@@ -46,8 +46,9 @@ def atomic_write_json(path: Path, obj: Any) -> None:
 class RunDir:
     """A run folder bound to one configuration."""
 
-    def __init__(self, path: str | Path, config: Any, kind: str, budget: str = ""):
-        """``budget`` names the one field that may grow between sessions (steps, iterations)."""
+    def __init__(self, path: str | Path, config: Any, kind: str, mutable: tuple[str, ...] = ()):
+        """``mutable`` names the fields that may change between sessions without changing the
+        run's results: its budget (steps, iterations) and how often it checkpoints."""
         self.path = Path(path)
         self.config_dict = {"kind": kind, **dataclasses.asdict(config)}
         self.config_dict.pop("out", None)
@@ -60,11 +61,11 @@ class RunDir:
             except (OSError, ValueError) as e:
                 raise UserError(f"{config_file} is unreadable: {e}") from None
             diff = sorted(k for k in set(old) | set(self.config_dict)
-                          if old.get(k) != self.config_dict.get(k) and k != budget)
+                          if old.get(k) != self.config_dict.get(k) and k not in mutable)
             if diff:
                 raise UserError(f"{self.path} holds a run with a different config "
                                 f"(differs in: {', '.join(diff)}); use another --out")
-            if budget and old.get(budget) != self.config_dict[budget]:
+            if old != self.config_dict:
                 atomic_write_json(config_file, self.config_dict)
         else:
             if self.path.exists() and any(self.path.iterdir()):
