@@ -9,6 +9,7 @@ ends), which halves its size.
 from __future__ import annotations
 
 import numpy as np
+import torch
 
 
 class ReplayBuffer:
@@ -41,17 +42,20 @@ class ReplayBuffer:
         n = self.size if keep <= 0 else min(keep, self.size)
         return (self.ptr - n + np.arange(n)) % self.capacity
 
-    def state_dict(self, keep: int = 0) -> dict[str, np.ndarray]:
+    def state_dict(self, keep: int = 0) -> dict[str, torch.Tensor]:
+        """Tensors, not arrays: torch.save pickles numpy arrays about 1.5x larger."""
         idx = self.chronological(keep)
-        d = {k: self.data[k][idx] for k in ("obs", "act", "rew", "done")}
+        d = {k: self.data[k][idx] for k in ("obs", "act", "rew")}
+        d["done"] = self.data["done"][idx].astype(bool)
         next_obs = self.data["next_obs"][idx]
         follows = np.zeros(len(idx), bool)
         follows[:-1] = (next_obs[:-1] == d["obs"][1:]).all(1)
         d["break_rows"] = np.flatnonzero(~follows)
         d["break_next_obs"] = next_obs[~follows]
-        return d
+        return {k: torch.from_numpy(v) for k, v in d.items()}
 
-    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+    def load_state_dict(self, state: dict) -> None:
+        state = {k: np.asarray(v) for k, v in state.items()}
         n = len(state["obs"])
         if n > self.capacity:
             raise ValueError(f"checkpoint buffer holds {n} transitions, capacity {self.capacity}")
