@@ -83,18 +83,32 @@ for row in zip(demo.node, demo.action, demo.next_node, demo.next_action, demo.do
 #
 # The learner never sees the true reward. It keeps three tables: a reward $r(s, a)$, a critic
 # $Q(s, a)$ and policy logits $v_\pi(s, \cdot)$, with $\pi = \mathrm{softmax}(v_\pi)$.
-# One **iteration** (the x-axis of every curve in this course) is:
+# One **iteration** (the x-axis of every curve in this course) has two parts.
 #
-# 1. **Outer loop, the reward step** (Eq. 16): roll out the current policy, then raise the
-#    reward on the expert's pairs and lower it on the learner's pairs,
-#    $$r(s,a) := r(s,a) + \eta_r\,\mathbb{1}((s,a)\text{ is expert})
-#      - \eta_r\,\mathbb{1}((s,a)\text{ is learner}).$$
-# 2. **Inner loop, $n$ SAC updates** on batches from the replay buffer, each a critic step
-#    (Eq. 11-12) and a policy step (Eq. 14-15), with $\gamma = \alpha = 1$:
-#    $$y = r + \gamma(1-d)\left(Q(s', \tilde a') - \log \pi(\tilde a' \mid s')\right),
-#      \quad \tilde a' \sim \pi(\cdot \mid s'), \qquad Q(s,a) := Q(s,a) + \eta_Q\,(y - Q(s,a)),$$
-#    $$v_\pi := v_\pi + \eta_\pi \nabla_{v_\pi}
-#      \mathbb{E}_{a \sim \pi(\cdot \mid s)}\left[Q(s,a) - \log \pi(a \mid s)\right].$$
+# **Outer loop, the reward step** (Eq. 16): roll out the current policy, then raise the reward on
+# the expert's pairs and lower it on the learner's pairs,
+#
+# $$
+# r(s,a) := r(s,a) + \eta_r\,\mathbb{1}((s,a)\text{ is expert})
+#   - \eta_r\,\mathbb{1}((s,a)\text{ is learner}).
+# $$
+#
+# **Inner loop, $n$ SAC updates** on batches from the replay buffer, each a critic step (Eq. 11-12)
+# and a policy step (Eq. 14-15), with $\gamma = \alpha = 1$:
+#
+# $$
+# y = r + \gamma(1-d)\left(Q(s', \tilde a') - \log \pi(\tilde a' \mid s')\right),
+#   \quad \tilde a' \sim \pi(\cdot \mid s'),
+# $$
+#
+# $$
+# Q(s,a) := Q(s,a) + \eta_Q\,(y - Q(s,a)),
+# $$
+#
+# $$
+# v_\pi := v_\pi + \eta_\pi \nabla_{v_\pi}
+#   \mathbb{E}_{a \sim \pi(\cdot \mid s)}\left[Q(s,a) - \log \pi(a \mid s)\right].
+# $$
 #
 # The policy is separate from the critic on purpose: in continuous control nobody can take a
 # max over actions, so an actor has to chase the critic, and $\eta_\pi$ sets how fast it can.

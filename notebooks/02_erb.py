@@ -20,7 +20,11 @@
 # **Expert replay bootstrapping** (ERB, Section 4, Algorithm 1) puts them in the learner's
 # batches: every SAC batch $B_P$ is a fixed fraction of expert transitions $B_E$ and the rest
 # learner transitions, with the total batch size unchanged,
-# $$B_P = B_E \cup B_P .$$
+#
+# $$
+# B_P = B_E \cup B_P .
+# $$
+#
 # The critic's targets (Eq. 1, or Eq. 11 in the toy) and the policy step (Eq. 15) then run on the
 # expert's states too, so the learner learns about the path without having to reach it first.
 

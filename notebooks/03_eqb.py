@@ -16,9 +16,13 @@
 #
 # SAC's critic target (Eq. 1) values the next state $s'$ with the action the **policy** would
 # take there,
-# $$y(r, s', d) = r + \gamma (1-d)
+#
+# $$
+# y(r, s', d) = r + \gamma (1-d)
 #   \left(Q_m(s', \tilde a') - \alpha \log \pi(\tilde a' \mid s')\right),
-#   \qquad \tilde a' \sim \pi(\cdot \mid s').$$
+#   \qquad \tilde a' \sim \pi(\cdot \mid s').
+# $$
+#
 # If the policy lags behind its critic, $\tilde a'$ is a poor action, the target is too low, the
 # critic learns values that are too low, and the policy gets weak signals in return. On an
 # expert transition we know a better action: the expert's next action $a'_E$.
@@ -39,13 +43,27 @@ print("smoke mode" if SMOKE else "full size")
 # At $s'$ the policy proposes $\tilde a'$ and the expert $a'_E$. Consider the **meta-policy** that
 # plays $\tilde a'$ with probability $w$ and $a'_E$ with probability $1 - w$, and value it the
 # way SAC values a policy, with the entropy bonus of its choice (Section 5.1, Eq. 9):
-# $$V_{\text{EQB}}(s') = \max_w \left[w\left(Q_m(s', \tilde a') - \alpha \log w\right)
-#   + (1-w)\left(Q_m(s', a'_E) - \alpha \log(1-w)\right)\right].$$
+#
+# $$
+# \begin{aligned}
+# V_{\text{EQB}}(s') = \max_w \Big[ & w\left(Q_m(s', \tilde a') - \alpha \log w\right) \\
+#   & + (1-w)\left(Q_m(s', a'_E) - \alpha \log(1-w)\right)\Big].
+# \end{aligned}
+# $$
+#
 # Setting the derivative in $w$ to zero (the appendix, Eq. 20-21) gives a logistic weight,
-# $$w = \frac{1}{1 + e^{(Q_m(s', a'_E) - Q_m(s', \tilde a'))/\alpha}},$$
+#
+# $$
+# w = \frac{1}{1 + e^{(Q_m(s', a'_E) - Q_m(s', \tilde a'))/\alpha}},
+# $$
+#
 # and substituting it back gives the log-sum-exp value of Eq. 6 and 10:
-# $$V_{\text{EQB}}(s', \tilde a', a'_E)
-#   = \alpha \log\left(e^{Q_m(s', a'_E)/\alpha} + e^{Q_m(s', \tilde a')/\alpha}\right).$$
+#
+# $$
+# V_{\text{EQB}}(s', \tilde a', a'_E)
+#   = \alpha \log\left(e^{Q_m(s', a'_E)/\alpha} + e^{Q_m(s', \tilde a')/\alpha}\right).
+# $$
+#
 # The critic's target on expert transitions becomes $y_E = r + \gamma(1-d)\,V_{\text{EQB}}$
 # (Eq. 4), and SAC's $y$ stays everywhere else (Eq. 7).
 #

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import re
 
 import yaml
@@ -29,3 +30,27 @@ def test_book_loads_nothing_from_the_network():
         assert remote == [], (page, remote)
         assert '_static/mathjax/tex-svg.js' in text, page
     assert (html / "_static" / "mathjax" / "tex-svg.js").stat().st_size > 1_000_000
+
+
+def resolve(dotted: str) -> object:
+    """The object a dotted name refers to: the longest importable module, then attributes."""
+    parts = dotted.split(".")
+    for split in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:split]))
+        except ModuleNotFoundError:
+            continue
+        for attribute in parts[split:]:
+            obj = getattr(obj, attribute)
+        return obj
+    raise ModuleNotFoundError(dotted)
+
+
+def test_equation_map_names_only_functions_that_exist():
+    text = (ROOT / "book" / "equations.md").read_text()
+    names = re.findall(r"`((?:toytree|mujoco_exp)\.[\w.]+)`", text)
+    assert len(names) >= 15
+    for name in names:
+        assert callable(resolve(name)), name
+    numbers = [int(n) for n in re.findall(r"^\*\*\((\d+)\)\*\*", text, flags=re.MULTILINE)]
+    assert numbers == list(range(1, 23))  # every equation of the paper, in order

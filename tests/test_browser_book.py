@@ -2,12 +2,24 @@
 
 from __future__ import annotations
 
+import re
+
 from course_build import built_book_html, launch_chromium
 from playwright.sync_api import sync_playwright
 from test_book import chapter_pages
 
 # Every chapter has math; every toy notebook has figures (the MuJoCo one has a figure only when
 # an expert is shipped for its live run).
+PROSE_JS = """() => {
+    const article = document.querySelector('article').cloneNode(true);
+    article.querySelectorAll('pre, code, mjx-container, script, .cell_output')
+        .forEach(e => e.remove());
+    return article.textContent;
+}"""
+OVERFLOWING_DISPLAYS_JS = """() => Array.from(document.querySelectorAll('article div.math'))
+    .filter(d => { const svg = d.querySelector('mjx-container svg');
+                   return svg && svg.getBoundingClientRect().width
+                                 > d.getBoundingClientRect().width + 1; }).length"""
 TOY_NOTEBOOKS = {"notebooks/01_irl_on_a_tree", "notebooks/02_erb", "notebooks/03_eqb",
                  "notebooks/04_shaky_hands", "notebooks/05_branching"}
 
@@ -16,7 +28,7 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
     html = built_book_html()
     with sync_playwright() as playwright:
         browser = launch_chromium(playwright)
-        page = browser.new_page()
+        page = browser.new_page(viewport={"width": 1280, "height": 900})  # a laptop screen
         remote_requests: list[str] = []
         page_errors: list[str] = []
         page.on("request", lambda r: None if r.url.startswith(("file:", "data:", "blob:"))
@@ -33,6 +45,11 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
                 "els => els.filter(e => !e.querySelector('mjx-container')).length")
             assert typeset > 0 and raw == 0, (name, typeset, raw)
             assert page.locator("article mjx-merror").count() == 0, name  # no TeX errors
+            # no TeX left as text: the prose, without code and typeset math, has no $ or \macro
+            prose = page.evaluate(PROSE_JS)
+            leftovers = re.findall(r"\$|\\[A-Za-z]+", prose)
+            assert leftovers == [], (name, leftovers[:5])
+            assert page.evaluate(OVERFLOWING_DISPLAYS_JS) == 0, f"{name}: an equation overflows"
             images = page.evaluate(
                 "() => Array.from(document.querySelectorAll('article img'))"
                 ".map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])")

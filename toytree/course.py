@@ -56,7 +56,7 @@ def figure_png(fig: Figure, dpi: int = 90) -> bytes:
     """The figure as PNG bytes (figures here are plain ``Figure`` objects, outside pyplot, so
     no backend is involved and nothing is left open)."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
+    fig.savefig(buffer, format="png", dpi=dpi)  # fixed margins: a tight bbox doubles the time
     return buffer.getvalue()
 
 
@@ -166,6 +166,7 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
     closed-form maximiser (Eq. 21) and value (Eq. 10) marked on each curve."""
     w = np.linspace(0.0, 1.0, 1001)[1:-1]
     fig = Figure(figsize=(6.5, 3.6))
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.14, top=0.91)
     ax = fig.subplots()
     for gap in q_gaps:
         q_expert = q_policy + gap
@@ -259,6 +260,7 @@ def method_curves(config: ToyConfig, methods: Sequence[str], seeds: int) -> dict
 def curves_drawing(curve_sets: dict[str, np.ndarray], expert: float, title: str) -> Drawing:
     """The curves of several methods (see ``plot_curves``) and their summary table."""
     fig = Figure(figsize=(7, 3.8))
+    fig.subplots_adjust(left=0.09, right=0.97, bottom=0.13, top=0.91)
     plot_curves(fig.subplots(), curve_sets, expert, title)
     return fig, curves_summary(curve_sets, expert)
 
@@ -268,6 +270,13 @@ def comparison_drawing(
 ) -> Drawing:
     """The cached curves of ``methods`` on one ``config``, drawn by ``curves_drawing``."""
     return curves_drawing(method_curves(config, methods, seeds), expert_return(config), title)
+
+
+def slider_positions(slider: Any) -> list[Any]:
+    """Every value a slider of the course can take (its options, or its log-scale steps)."""
+    if hasattr(slider, "options"):
+        return list(slider.options)
+    return log_slider_positions(slider)
 
 
 def log_slider_positions(slider: Any) -> list[float]:
@@ -319,7 +328,7 @@ def tree_edges(mdp: TreeMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     return parent, action, parent_xy, child_xy
 
 
-def tree_figure(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
+def tree_picture(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
                 ax: Axes | None = None) -> Figure:
     """The tree with each edge (s, a) coloured and thickened by the learner's pi(a|s)
     (``colour_by="policy"``) or coloured by Q(s, a) (``"q"``); the expert's path is circled."""
@@ -337,8 +346,11 @@ def tree_figure(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
         widths = np.full(len(values), 2.0)
     else:
         raise ValueError(f"colour_by must be 'policy' or 'q', got {colour_by!r}")
-    fig = ax.figure if ax is not None else Figure(figsize=(7, 3.8))
-    ax = ax if ax is not None else fig.subplots()
+    if ax is None:
+        fig = Figure(figsize=(7, 3.8))
+        fig.subplots_adjust(left=0.11, right=0.99, bottom=0.04, top=0.91)
+        ax = fig.subplots()
+    fig = ax.figure
     lines = LineCollection(np.stack([parent_xy, child_xy], axis=1), array=values, cmap=cmap,
                            linewidths=widths)
     lines.set_clim(vmin, vmax)
@@ -360,12 +372,14 @@ def learning_tree_drawing(mdp: TreeMDP, result: TrainResult, iteration: int,
     """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``) beside its
     true-return curve, with the leftmost-action probabilities along the path as the caption."""
     fig = Figure(figsize=(11, 3.8))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.13, top=0.91, wspace=0.2)
     tree_ax, curve_ax = fig.subplots(1, 2, width_ratios=[1.6, 1])
     snapshot = result.snapshots[iteration]
-    tree_figure(mdp, snapshot, colour_by, ax=tree_ax)
+    tree_picture(mdp, snapshot, colour_by, ax=tree_ax)
     curve_ax.plot(result.returns, color="tab:green")
     curve_ax.axvline(iteration, color="black", linewidth=1)
     curve_ax.axhline(mdp.depth, color="grey", linestyle="--", linewidth=1, label="expert")
+    curve_ax.set_ylim(0, mdp.depth * 1.05)
     curve_ax.set_xlabel("iteration")
     curve_ax.set_ylabel("true return")
     curve_ax.set_title(f"return {result.returns[iteration]:.2f} at iteration {iteration}")
