@@ -81,29 +81,53 @@ course.show(fig)
 HTML(table)
 
 # %% [markdown]
-# ## Where BC goes wrong
+# ## Does the paper's claim hold here?
 #
-# Look at a state BC has never seen: a child of a path node that is *not* on the path, where a
-# slip lands the learner. The right move there is to climb back (action $b$). BC never trained
-# on such a state, so its policy there is still the uniform one; the IRL learners have visited
-# it in their own rollouts and learned to go up.
+# The paper's Figure 1 (right) shows BC plateauing below ERB and ERB+EQB under shaky hands. The
+# next cell checks that claim on the curves above, with the plateau taken as the mean return over
+# the last 10% of the iterations, and prints what it finds: this course reports what the package
+# measures, whichever way it goes.
+
+# %%
+plateau = {m: course.plateau(course.curves(base, m, SEEDS)) for m in METHODS}
+for method, values in plateau.items():
+    print(f"{method:10s} plateau {values.mean():.2f} +- {values.std():.2f}")
+holds = all(plateau["bc"].mean() < plateau[m].mean() for m in ("erb", "erb+eqb"))
+print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES NOT HOLD here")
+
+# %% [markdown]
+# ## What each learner does off the path, and at the end of it
+#
+# Two places tell the learners apart. **Off the path**, at a child of a path node where a slip
+# lands the learner, the right move is to climb back (action $b$). BC never trained on such a
+# state, so its policy there is still uniform, $1/(b+1) pprox 0.09$; the IRL learners have
+# visited those states in their own rollouts. **At the last path node** the expert takes the last
+# leftmost action, into a leaf, which ends the episode. An IRL learner optimises its *learned*
+# reward, which is positive along the path; with the parent action it can climb back up and walk
+# the rewarded path again until the time limit, and if its critic values that more than ending
+# the episode, it stops short of the last reward. BC has no reward to farm. Compare the last
+# entry of "P(left | on the path)" and the two Q values below.
 
 # %%
 iterations = base.iterations
-off_path = shaky_tree.first_node[1:base.depth] + 1  # the second child of each path node
+off_path = shaky_tree.first_node[1 : base.depth] + 1  # the second child of each path node
+last = shaky_tree.first_node[base.depth - 1]  # the path node just above the leaves
 for method in METHODS:
     snapshot = train(base, method, seed=0, snapshot_iterations=(iterations,)).snapshots[iterations]
     climb = snapshot.policy(off_path)[:, shaky_tree.branching]
     left = snapshot.policy(shaky_tree.first_node[: base.depth])[:, 0]
-    print(f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}  "
-          f"P(left | on the path) {np.round(left, 2)}")
+    q_left, q_up = snapshot.values("q", [last])[0, [0, shaky_tree.branching]]
+    print(f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}\n"
+          f"{'':10s} P(left | on the path)        {np.round(left, 2)}\n"
+          f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}")
 
 # %% [markdown]
 # ## The slider: how shaky
 #
-# At 0 there is no covariate shift and BC is as good as anything (it only has to copy six
-# actions). Move right: BC's curve drops with every extra slip it cannot recover from, while the
-# IRL learners, which learn the recovery, lose less.
+# At 0 there is no covariate shift: BC only has to copy six actions and does. Move right and
+# watch two things: how fast BC's curve drops with every slip it cannot recover from, and whether
+# the IRL learners, which can learn the recovery, lose less. The table after the slider has the
+# final returns at every position.
 
 # %%
 import ipywidgets as widgets
@@ -139,3 +163,5 @@ print(f"slowest redraw: {max(shaky_panel.redraw_seconds):.3f} s")
 # 2. BC's policy on the path is better than the IRL learners' early on. Plot the first 50
 #    iterations: which method is ahead, and when does the order change?
 # 3. Give BC a slower learning rate (`policy_lr=1e-3`). Is BC's plateau a matter of speed?
+# 4. `ToyConfig(parent_return="final")` scores an episode by where it *ends* on the path instead
+#    of the deepest level it reached. Which learners does that change, and why?

@@ -86,6 +86,12 @@ for b in BRANCHINGS:
     gains[b] = {m: final[m] - final["maxentirl"] for m in ("erb", "erb+eqb")}
     print(f"b = {b:2d}: final return " + "  ".join(f"{m} {v:.2f}" for m, v in final.items())
           + " | mean over iterations " + "  ".join(f"{m} {v:.2f}" for m, v in area.items()))
+for method in ("erb", "erb+eqb"):
+    by_b = [gains[b][method] for b in BRANCHINGS]
+    grows = all(later >= earlier for earlier, later in zip(by_b, by_b[1:]))
+    print(f"{method}: gain in final return over maxentirl by b "
+          + ", ".join(f"{g:+.2f}" for g in by_b)
+          + (" -> grows with b" if grows else " -> does not grow steadily with b"))
 
 # %%
 branching_panel.slider.value = BRANCHINGS[0]
@@ -99,5 +105,6 @@ print(f"slowest redraw: {max(branching_panel.redraw_seconds):.3f} s")
 #    advantage over ERB bigger or smaller than at $b = 10$?
 # 2. Make the tree deeper instead of wider (`depth=8`). Which hurts MaxEntIRL more: one more
 #    level, or a larger $b$?
-# 3. ERB's curves barely depend on $b$. Find the reason in the ERB batch: which part of the
-#    batch does not get harder to fill when $b$ grows?
+# 3. ERB's final return changes little between $b = 5$ and $b = 15$ while MaxEntIRL's
+#    collapses. Find the reason in the ERB batch: which part of it does not get harder to fill
+#    when $b$ grows?

@@ -55,6 +55,8 @@ PROBES = {
         "config": "dataclasses.asdict(base)",
         "seeds": "SEEDS",
         "shaky": "SHAKY",
+        "plateau": "{m: v.tolist() for m, v in plateau.items()}",
+        "holds": "holds",
     },
     "05_branching": {
         "gains": "{str(b): g for b, g in gains.items()}",
@@ -192,6 +194,13 @@ def test_notebook_4_shaky_hands_slip_rate_and_curves():
     standard_error = np.sqrt(expected * (1 - expected) / probe["steps"])
     assert abs(probe["slip_rate"] - expected) < 4 * standard_error
     assert probe["shaky"] == [0.0, 0.2]
+    base = config_of(probe["config"])
+    for method, values in probe["plateau"].items():
+        curves = learning_curves(base, method, range(probe["seeds"]))
+        tail = max(1, round(0.1 * curves.shape[1]))
+        np.testing.assert_allclose(values, curves[:, -tail:].mean(axis=1), rtol=1e-12)
+    means = {m: np.mean(v) for m, v in probe["plateau"].items()}
+    assert probe["holds"] == (means["bc"] < min(means["erb"], means["erb+eqb"]))
 
 
 def test_notebook_5_gains_are_the_package_s():

@@ -208,6 +208,12 @@ def iterations_to(curve_set: np.ndarray, level: float) -> np.ndarray:
     return first
 
 
+def plateau(curve_set: np.ndarray, tail: float = 0.1) -> np.ndarray:
+    """Per seed, the mean return over the last ``tail`` share of the iterations."""
+    n = max(1, int(round(tail * curve_set.shape[1])))
+    return curve_set[:, -n:].mean(axis=1)
+
+
 def _iterations_text(first: np.ndarray, last_iteration: int) -> str:
     """Mean iterations over seeds, or "> last" when a seed never got there (as in the paper)."""
     if np.isnan(first).any():
