@@ -49,6 +49,7 @@ for b in (2, 3, 5, 10, 15):
 
 # %%
 import ipywidgets as widgets
+import numpy as np
 
 from toytree import ToyConfig
 
@@ -88,7 +89,7 @@ for b in BRANCHINGS:
           + " | mean over iterations " + "  ".join(f"{m} {v:.2f}" for m, v in area.items()))
 for method in ("erb", "erb+eqb"):
     by_b = [gains[b][method] for b in BRANCHINGS]
-    grows = all(later >= earlier for earlier, later in zip(by_b, by_b[1:]))
+    grows = bool(np.all(np.diff(by_b) >= 0))
     print(f"{method}: gain in final return over maxentirl by b "
           + ", ".join(f"{g:+.2f}" for g in by_b)
           + (" -> grows with b" if grows else " -> does not grow steadily with b"))
