@@ -51,18 +51,31 @@ class ToyConfig:
     """eta_r of Eq. 14 (paper: 0.01)."""
     policy_lr: float = 1e-3
     """eta_pi of Eq. 13, the optimisation-difficulty knob (paper: 1e-2, 1e-3, 1e-4)."""
-    gamma: float = 1.0
-    """Discount (paper: 1)."""
+    gamma: float | None = None
+    """Discount. ``None``: 1 without the parent action (the paper's toy, Section 6), and
+    1 - 1/horizon with it. Open for the parent action: going up and down makes cycles, and with
+    gamma = alpha = 1 the soft Bellman backup is no contraction, so soft values around a cycle
+    grow without bound (measured: Q at the root passes 80 and learners collapse onto the
+    root's stay action). A discount whose effective horizon 1/(1 - gamma) equals the episode
+    horizon keeps them finite without adding a free constant."""
     alpha: float = 1.0
     """Entropy weight in the SAC target and the policy objective (paper: 1)."""
     alpha_expert: float = 1.0
     """Entropy weight inside V_EQB (Eq. 6); the toy's Eq. 10 uses 1, as does Appendix C."""
 
-    # ---- the loop (open: the paper gives n but not its value) ----
-    iterations: int = 300
-    """Open. Outer iterations (the x-axis of the paper's figures)."""
+    # ---- the loop (open: the paper names n but gives no values) ----
+    iterations: int = 1000
+    """Open. Outer iterations (the x-axis of the paper's figures). With eta_r = 0.01 an expert
+    pair's reward grows by at most 0.01 per iteration, and at alpha = 1 the last level's
+    leftmost action needs a reward gap of about log(0.97 (b - 1) / 0.03) = 5.7 (b = 10) to be
+    taken 97% of the time, so 90% of the expert's return takes several hundred iterations at
+    best; 1000 leaves room to see every method get there or not."""
     sac_updates: int = 10
-    """Open. n, SAC updates (one Q and one policy update each) per reward update."""
+    """Open. n, SAC updates (one Q and one policy update each) per reward update. 10 is the
+    smallest round n for which, at the paper's easiest setting eta_pi = 1e-2, the policy follows
+    the soft-greedy policy of its Q (KL(pi || softmax Q) about 0.001 at the expert states from
+    iteration 100 on), as Section 6 says it does there; with n = 1 that KL is 0.1 and the
+    paper's eta_pi grid shifts a decade towards the slow regime. Time grows linearly in n."""
     batch_size: int = 100
     """Open. Transitions per SAC update; 100 is f-IRL's and Spinning Up's SAC batch."""
     rollouts: int = 10
@@ -129,6 +142,12 @@ class ToyConfig:
     def resolved_horizon(self) -> int:
         return 2 * self.depth if self.horizon is None else self.horizon
 
+    @property
+    def resolved_gamma(self) -> float:
+        if self.gamma is not None:
+            return self.gamma
+        return 1.0 - 1.0 / self.resolved_horizon if self.parent_action else 1.0
+
     def with_(self, **changes) -> ToyConfig:
         """A copy with some fields changed (validated)."""
         return replace(self, **changes)
@@ -137,7 +156,9 @@ class ToyConfig:
 def check_config(c: ToyConfig) -> None:
     """Raise ``ValueError`` with a one-line message for any knob out of range."""
     check_tree_knobs(c.branching, c.depth, c.shaky, c.resolved_horizon)
-    for name in ("q_lr", "reward_lr", "policy_lr", "gamma", "shaky_policy_lr"):
+    if not (math.isfinite(c.resolved_gamma) and 0.0 <= c.resolved_gamma <= 1.0):
+        raise ValueError(f"gamma must be in [0, 1], got {c.gamma}")
+    for name in ("q_lr", "reward_lr", "policy_lr", "shaky_policy_lr"):
         value = getattr(c, name)
         if not (math.isfinite(value) and value >= 0):
             raise ValueError(f"{name.replace('_', '-')} must be a finite number >= 0, got {value}")

@@ -92,7 +92,9 @@ def run_episodes(
         key, action, next_node = (np.stack(column, axis=-1) for column in zip(*steps, strict=True))
         done = np.zeros(key.shape, dtype=bool)
         done[..., -1] = True
-        return Episodes(key, action, next_node, done, np.ones_like(done), None)
+        # without the parent action the deepest path level is that of the leaf reached
+        returns = None if parent_return is None else mdp.path_level(node).astype(np.float64)
+        return Episodes(key, action, next_node, done, np.ones_like(done), returns)
     columns = (np.stack(column, axis=-1) for column in zip(*steps, strict=True))
     returns = None
     if parent_return is not None:
@@ -134,6 +136,10 @@ class LaneLearner:
         self.n_expert = recipes.erb_split(c.batch_size, self.fraction)[0]
         self.expert_slot_row = np.arange(c.batch_size) < self.n_expert
         self.expert_slot = np.tile(self.expert_slot_row, self.n_lanes)
+        # the policy steps at every slot's state, or, if not ``policy_on_expert_states``, at
+        # the learner slots only; each slot's lane sets its eta_pi
+        self.slot_weight = (~self.expert_slot | c.policy_on_expert_states).astype(np.float64)
+        self.slot_lr = np.repeat(self.policy_lr, c.batch_size)
         train_streams = Streams(seeds, stream=0)
         self.rollout_u = episode_uniforms(self.mdp, train_streams, c.rollouts)
         self.update_u = UniformBlocks(train_streams, (c.sac_updates, 2, c.batch_size))
@@ -192,19 +198,35 @@ class LaneLearner:
 
     def sac_updates(self) -> None:
         """``sac_updates`` updates on fresh batches: a critic step (Eq. 9/11) then a policy step
-        (Eq. 13), or for ``bc`` a behaviour-cloning step."""
+        (Eq. 13), or for ``bc`` a behaviour-cloning step.
+
+        The policy is evaluated once per distinct state of a batch (its states and next states):
+        a batch repeats states often (every expert state about batch/12 times in ERB), and
+        the policy's step at a state depends on that state only, so a state drawn k times gets
+        k times its step, exactly the sum of the per-transition steps of Eq. 13."""
         u = self.update_u.next()
         scale, offset = self.slot_sampling()
-        n_demo = self.replay.n_expert
-        demo_offset = (np.arange(self.n_lanes) * n_demo)[:, None]
         for j in range(self.config.sac_updates):
-            slots = (u[:, j, 0] * scale).astype(np.int64) + offset
-            batch = np.take(self.replay.data.reshape(-1, 4), slots.ravel(), axis=0)
-            if self.method != "bc":
-                self.critic_step(batch, u[:, j, 1].ravel())
-            demo = (u[:, j, 0, : self.n_expert] * n_demo).astype(np.int64) + demo_offset
-            counts = np.bincount(demo.ravel(), minlength=self.n_lanes * n_demo)
-            self.policy_step(batch[:, Replay.STATE], counts.reshape(self.n_lanes, n_demo))
+            self.sac_update((u[:, j, 0] * scale).astype(np.int64) + offset, u[:, j, 1].ravel())
+
+    def sac_update(self, slots: np.ndarray, u_next: np.ndarray) -> np.ndarray:
+        """One update on the batch at flat replay rows ``slots`` (lanes, batch_size), with
+        uniforms ``u_next`` for the sampled next actions; returns the batch."""
+        t = self.tables
+        size = slots.size
+        batch = np.take(self.replay.data.reshape(-1, 4), slots.ravel(), axis=0)
+        state = batch[:, Replay.STATE]
+        if self.method == "bc":
+            rows, inverse = t.distinct(state)
+        else:
+            rows, inverse = t.distinct(np.concatenate([state, batch[:, Replay.NEXT]]))
+        pi, logp = updates.softmax_from_weights(
+            np.take(t.weights, rows, axis=0), np.take(t.logits, rows, axis=0)
+        )
+        if self.method != "bc":
+            self.critic_step(batch, u_next, pi, logp, inverse[size:])
+        self.policy_step(rows, inverse[:size], pi, logp)
+        return batch
 
     def slot_sampling(self) -> tuple[np.ndarray, np.ndarray]:
         """How uniforms map to flat replay rows this iteration: slot = floor(u * scale) + offset.
@@ -216,58 +238,58 @@ class LaneLearner:
         lane_start = (np.arange(self.n_lanes) * self.replay.capacity)[:, None]
         return scale, lane_start + np.where(self.expert_slot_row, 0, n_demo)
 
-    def policy_step(self, state: np.ndarray, expert_counts: np.ndarray) -> None:
-        """Eq. 13 (or the BC step) at the states of a batch. The gradient depends on the state
-        only, so the expert slots are handled once per expert state, weighted by how often it
-        was drawn: the same sum as one step per slot, at a fraction of the cost."""
+    def policy_step(self, rows: np.ndarray, inverse: np.ndarray, pi, logp) -> None:
+        """Eq. 13 (or the BC step) at the batch's states. ``rows`` are the batch's distinct
+        table rows with their policy ``pi`` and ``log pi``; ``inverse[k]`` is the position in
+        ``rows`` of slot k's state."""
         c = self.config
         t = self.tables
-        learner = state.reshape(self.n_lanes, -1)[:, self.n_expert :]
-        n_demo = self.expert_state.shape[1] if c.policy_on_expert_states else 0
-        rows = np.concatenate([self.expert_state[:, :n_demo], learner], axis=1)
-        weight = np.concatenate([expert_counts[:, :n_demo], np.ones(learner.shape)], axis=1)
-        lr = np.broadcast_to(self.policy_lr[:, None], rows.shape).ravel()
-        rows, weight = rows.ravel(), weight.ravel()
+        weight = np.bincount(inverse, self.slot_weight, minlength=len(rows))
         if c.step_normalisation == "distinct":  # one step per distinct state
-            rows, first = np.unique(rows[weight > 0], return_index=True)
-            lr, weight = lr[weight > 0][first], np.ones(len(rows))
+            weight = (weight > 0).astype(np.float64)
         elif c.step_normalisation == "mean":
             weight = weight / c.batch_size
-        pi, logp = updates.softmax_from_weights(
-            np.take(t.weights, rows, axis=0), np.take(t.logits, rows, axis=0)
-        )
+        lr = np.zeros(len(rows))
+        lr[inverse] = self.slot_lr
+        stepped = np.flatnonzero(weight)
+        pi, logp, changed = pi[stepped], logp[stepped], rows[stepped]
         if self.method == "bc":
             gradient = updates.bc_gradient(pi, LEFTMOST)
         else:
-            gradient = updates.policy_gradient_at(pi, logp, np.take(t.q, rows, axis=0), c.alpha)
-        t.add_to_logits(rows, (lr * weight)[:, None] * gradient)
+            gradient = updates.policy_gradient_at(pi, logp, np.take(t.q, changed, axis=0), c.alpha)
+        step = (lr[stepped] * weight[stepped])[:, None] * gradient
+        t.set_logits(changed, np.take(t.logits, changed, axis=0) + step)
 
-    def critic_step(self, batch: np.ndarray, u_next: np.ndarray) -> None:
+    def critic_step(self, batch: np.ndarray, u_next: np.ndarray, pi, logp, inverse) -> None:
         """Eq. 9/11 on a batch (rows of replay data), with the SAC target (Eq. 8) or, on the
-        expert transitions of ``erb+eqb``, the EQB target (Eq. 10)."""
+        expert transitions of ``erb+eqb``, the EQB target (Eq. 10). ``pi``, ``logp`` are the
+        policy at the batch's distinct rows and ``inverse[k]`` the position of slot k's next
+        state among them."""
         c = self.config
         t = self.tables
         n_actions = self.mdp.n_actions
         state, action, next_state, done = (batch[:, k] for k in range(4))
-        sampled, total = updates.sample_actions(np.take(t.weights, next_state, axis=0), u_next)
-        sampled_index = next_state * n_actions + sampled
-        logp_sampled = t.logits.reshape(-1)[sampled_index] - np.log(total)
+        cdf = np.cumsum(pi, axis=1)
+        cdf[:, -1] = np.inf  # rounding must never let u pass the last action
+        sampled = np.argmin(np.take(cdf, inverse, axis=0) < u_next[:, None], axis=1)
+        logp_flat = logp.reshape(-1)
+        logp_sampled = logp_flat[inverse * n_actions + sampled]
         q_flat = t.q.reshape(-1)
         sa = state * n_actions + action
         eqb = self.method == "erb+eqb"
         use_eqb = self.expert_slot & (done == 0) if eqb else None
         logp_expert = None
         if eqb and c.eqb_entropy == "kept":
-            logp_expert = t.logits.reshape(-1)[next_state * n_actions + LEFTMOST] - np.log(total)
+            logp_expert = logp_flat[inverse * n_actions + LEFTMOST]
         target = updates.critic_targets(
             reward=t.reward.reshape(-1)[sa],
             done=done.astype(np.float64),
-            q_sampled=q_flat[sampled_index],
+            q_sampled=q_flat[next_state * n_actions + sampled],
             logp_sampled=logp_sampled,
             q_expert=q_flat[next_state * n_actions + LEFTMOST] if eqb else None,
             logp_expert=logp_expert,
             use_eqb=use_eqb,
-            gamma=c.gamma,
+            gamma=c.resolved_gamma,
             alpha=c.alpha,
             alpha_expert=c.alpha_expert,
         )

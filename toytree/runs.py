@@ -85,6 +85,9 @@ def train_lanes(
                 taken[i] = take_snapshot(learner, lane, i)
         if on_iteration is not None:
             on_iteration()
+    t = learner.tables
+    if not all(np.isfinite(getattr(t, name)[: t.n_rows]).all() for name in t.NAMES):
+        raise TrainingDiverged(f"{method} training produced non-finite table values")
     return returns, errors, snapshots
 
 

@@ -40,6 +40,7 @@ class Tables:
         self.index = np.zeros(n_lanes * n_internal, dtype=np.int32)
         self.lane_base = np.arange(n_lanes, dtype=np.int64) * n_internal
         self.n_rows = 1
+        self._scratch = np.zeros(256, dtype=np.int64)
         for name in self.NAMES:
             setattr(self, name, np.full((256, n_actions), self.init[name]))
 
@@ -61,12 +62,21 @@ class Tables:
             rows = self.index[keys]
         return rows
 
-    def add_to_logits(self, rows: np.ndarray, steps: np.ndarray) -> None:
-        """logits[rows] += steps (rows may repeat: their steps add up), then refresh weights."""
-        n_actions = self.n_actions
-        index = rows[:, None] * n_actions + np.arange(n_actions)
-        np.add.at(self.logits.reshape(-1), index.ravel(), steps.ravel())
-        self.weights[rows] = np.exp(np.take(self.logits, rows, axis=0))
+    def set_logits(self, rows: np.ndarray, logits: np.ndarray) -> None:
+        """New logits for distinct ``rows``, and their cached exponentials."""
+        self.logits[rows] = logits
+        self.weights[rows] = np.exp(logits)
+
+    def distinct(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The distinct values of ``rows`` (in order of last appearance) and, for each entry,
+        the position of its value among them: like ``np.unique(..., return_inverse=True)`` but
+        without sorting, by scattering positions into a scratch array indexed by row."""
+        positions = np.arange(len(rows))
+        self._scratch[rows] = positions  # the last entry of each row wins
+        representative = self._scratch[rows]
+        is_first = representative == positions
+        compact = np.cumsum(is_first) - 1
+        return rows[is_first], compact[representative]
 
     def lane_rows(self, lane: int) -> tuple[np.ndarray, np.ndarray]:
         """The nodes a lane has visited (sorted) and their rows."""
@@ -83,6 +93,7 @@ class Tables:
                 wider = np.full((capacity, self.n_actions), self.init[name])
                 wider[: len(table)] = table
                 setattr(self, name, wider)
+            self._scratch = np.zeros(capacity, dtype=np.int64)
         self.n_rows = n_rows
 
 
