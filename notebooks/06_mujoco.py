@@ -71,14 +71,17 @@ if not experts:
     print("No expert is shipped yet (experts/*/demos.npz): the live run below is skipped.")
 
 # %% [markdown]
-# ## The shipped Hopper results
+# ## The shipped results
 #
 # The paper's Table 2 counts the iterations (5000 SAC environment steps each) until the
 # deterministic return reaches 50%, 70% and 90% of the expert's, for MaxEntIRL alone, with ERB,
 # and with ERB+EQB, over 5 seeds. `python -m mujoco_exp report` prints the same tables for the
-# runs under `results/mujoco/`, with each seed's number and the speed-up over the baseline.
+# runs shipped under `results/mujoco/` (each folder's README says what it is and how it was run),
+# with each seed's number and the speed-up over the baseline. Hopper runs take hours on two
+# cores; the cell shows whatever is shipped.
 
 # %%
+import contextlib
 import tempfile
 from pathlib import Path
 
@@ -87,15 +90,17 @@ from IPython.display import Image, display
 from mujoco_exp.report import report
 
 shipped = ROOT / "results" / "mujoco"
+for readme in sorted(shipped.glob("*/README.md")):
+    print(f"results/mujoco/{readme.parent.name}: {readme.read_text().splitlines()[0].lstrip('# ')}")
 if any(shipped.glob("**/metrics.csv")):
     report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
-    print(report([str(shipped)], str(report_dir)))
+    with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
+        print(report([str(shipped)], str(report_dir)))
     for figure in sorted(report_dir.glob("*.png")):
         display(Image(filename=str(figure)))
 else:
-    print("No Hopper IRL results are shipped yet (results/mujoco/ holds no run).\n"
-          "They come from `python -m mujoco_exp sweep` (hours on two cores); "
-          "this section shows them once they are committed.")
+    print("No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
+          "`python -m mujoco_exp sweep`.")
 
 # %% [markdown]
 # ## A short live run
@@ -138,7 +143,8 @@ else:
 
 # %%
 if live_rows:
-    print(report([str(live_dir)], str(live_dir / "report")))
+    with contextlib.chdir(ROOT):
+        print(report([str(live_dir)], str(live_dir / "report")))
     for figure in sorted((live_dir / "report").glob("*.png")):
         display(Image(filename=str(figure)))
 

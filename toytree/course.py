@@ -118,7 +118,12 @@ class SliderPanel:
 
     def _repr_mimebundle_(self, **kwargs: Any) -> dict:
         bundle = self.widget._repr_mimebundle_(**kwargs)
-        bundle["image/png"] = base64.b64encode(self.image.value).decode("ascii")
+        png = base64.b64encode(self.image.value).decode("ascii")
+        bundle["image/png"] = png
+        bundle["text/html"] = (
+            f"<div class='course-slider-panel-static'><img alt='figure' "
+            f"src='data:image/png;base64,{png}'/>{self.caption.value}</div>"
+        )
         return bundle
 
 
@@ -170,8 +175,11 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
     ax = fig.subplots()
     for gap in q_gaps:
         q_expert = q_policy + gap
-        line, = ax.plot(w, meta_policy_objective(w, q_policy, q_expert, alpha),
-                        label=f"$Q_m(s',a'_E) - Q_m(s',\\tilde a') = {gap:g}$")
+        (line,) = ax.plot(
+            w,
+            meta_policy_objective(w, q_policy, q_expert, alpha),
+            label=f"$Q_m(s',a'_E) - Q_m(s',\\tilde a') = {gap:g}$",
+        )
         w_star = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
         v_star = float(recipes.eqb_value(q_expert, q_policy, alpha))
         ax.plot([w_star], [v_star], "o", color=line.get_color())
@@ -186,8 +194,12 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
 # Learning curves: cached, plotted, summarised
 # --------------------------------------------------------------------------------------------
 
-METHOD_COLOURS = {"maxentirl": "tab:blue", "erb": "tab:orange", "erb+eqb": "tab:green",
-                  "bc": "tab:red"}
+METHOD_COLOURS = {
+    "maxentirl": "tab:blue",
+    "erb": "tab:orange",
+    "erb+eqb": "tab:green",
+    "bc": "tab:red",
+}
 
 
 @functools.cache
@@ -234,15 +246,17 @@ def curves_summary(
             f"<td>{_iterations_text(iterations_to(curve_set, f * expert), last)}</td>"
             for f in fractions
         )
-        rows.append(f"<tr><td>{method}</td><td>{final.mean():.2f} &plusmn; {final.std():.2f}</td>"
-                    f"{cells}</tr>")
-    return (f"<table class='course-summary'><tr><th>method</th><th>final return</th>{head}</tr>"
-            f"{''.join(rows)}</table>")
+        rows.append(
+            f"<tr><td>{method}</td><td>{final.mean():.2f} &plusmn; {final.std():.2f}</td>"
+            f"{cells}</tr>"
+        )
+    return (
+        f"<table class='course-summary'><tr><th>method</th><th>final return</th>{head}</tr>"
+        f"{''.join(rows)}</table>"
+    )
 
 
-def plot_curves(
-    ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, title: str
-) -> None:
+def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, title: str) -> None:
     """Mean true return per iteration with a band of one standard deviation over seeds, one line
     per method, and the expert's return dashed: the layout of the paper's toy figures."""
     for method, curve_set in curve_sets.items():
@@ -321,7 +335,7 @@ def tree_edges(mdp: TreeMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
         parent = np.repeat(parents, b)
         action = np.tile(np.arange(b), len(parents))
         level = np.repeat(levels, b)
-        child_x = (b * (np.repeat(parents, b) - mdp.first_node[level]) + action + 0.5)
+        child_x = b * (np.repeat(parents, b) - mdp.first_node[level]) + action + 0.5
         child_x = child_x / float(b) ** (level + 1)
         parent_xy = np.stack([np.repeat(x, b), -level], axis=1)
     else:
@@ -334,8 +348,9 @@ def tree_edges(mdp: TreeMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     return parent, action, parent_xy, child_xy
 
 
-def tree_picture(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
-                ax: Axes | None = None) -> Figure:
+def tree_picture(
+    mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy", ax: Axes | None = None
+) -> Figure:
     """The tree with each edge (s, a) coloured and thickened by the learner's pi(a|s)
     (``colour_by="policy"``) or coloured by Q(s, a) (``"q"``); the expert's path is circled."""
     from matplotlib.collections import LineCollection
@@ -357,13 +372,20 @@ def tree_picture(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
         fig.subplots_adjust(left=0.11, right=0.99, bottom=0.04, top=0.91)
         ax = fig.subplots()
     fig = ax.figure
-    lines = LineCollection(np.stack([parent_xy, child_xy], axis=1), array=values, cmap=cmap,
-                           linewidths=widths)
+    lines = LineCollection(
+        np.stack([parent_xy, child_xy], axis=1), array=values, cmap=cmap, linewidths=widths
+    )
     lines.set_clim(vmin, vmax)
     ax.add_collection(lines)
     path = np.isin(parent, mdp.first_node[: mdp.depth]) & (action == 0)
-    ax.plot(*np.vstack([parent_xy[path][:1], child_xy[path]]).T, "o", mfc="none", mec="red",
-            ms=7, label="expert's path")
+    ax.plot(
+        *np.vstack([parent_xy[path][:1], child_xy[path]]).T,
+        "o",
+        mfc="none",
+        mec="red",
+        ms=7,
+        label="expert's path",
+    )
     ax.autoscale()
     ax.set_yticks(-np.arange(mdp.depth + 1), [f"level {k}" for k in range(mdp.depth + 1)])
     ax.set_xticks([])
@@ -373,8 +395,9 @@ def tree_picture(mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy",
     return fig
 
 
-def learning_tree_drawing(mdp: TreeMDP, result: TrainResult, iteration: int,
-                          colour_by: str = "policy") -> Drawing:
+def learning_tree_drawing(
+    mdp: TreeMDP, result: TrainResult, iteration: int, colour_by: str = "policy"
+) -> Drawing:
     """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``) beside its
     true-return curve, with the leftmost-action probabilities along the path as the caption."""
     fig = Figure(figsize=(11, 3.8))
