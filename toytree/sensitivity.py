@@ -1,7 +1,8 @@
 """Which claims hold under which settings: the open choices, n, the batch and the budget.
 
-Each row reruns every experiment with one field of ToyConfig changed (the iteration budget of
-500 truncates the reference run's curves instead) and checks claims (a)-(d) again.
+Each row reruns the experiments a change can affect, with one ToyConfig field changed (for the
+shaky-hands-only fields, in that experiment only; the 500-iteration budget cuts the reference
+curves instead of rerunning), and checks claims (a)-(d) again.
 """
 
 from __future__ import annotations
@@ -10,30 +11,32 @@ from collections.abc import Callable
 
 from toytree.claims import ClaimChecker
 from toytree.config import ToyConfig
-from toytree.experiments import Curves, run_experiments
+from toytree.experiments import Curves, merge, only, run_experiments
 
-VARIANTS: tuple[tuple[str, dict], ...] = (
-    ("as chosen (ToyConfig defaults)", {}),
-    ("reward weighting: indicator (sets of pairs)", {"reward_weighting": "indicator"}),
-    ("reward weighting: count (every visit)", {"reward_weighting": "count"}),
-    ("no policy step at the expert states of a batch", {"policy_on_expert_states": False}),
-    ("step normalisation: distinct", {"step_normalisation": "distinct"}),
-    ("step normalisation: mean", {"step_normalisation": "mean"}),
-    ("EQB keeps the appendix's entropy terms", {"eqb_entropy": "kept"}),
-    ("parent-action return: final path level", {"parent_return": "final"}),
-    ("n = 1 SAC update per reward update", {"sac_updates": 1}),
-    ("n = 30 SAC updates per reward update", {"sac_updates": 30}),
-    ("batch size 32", {"batch_size": 32}),
-    ("batch size 300", {"batch_size": 300}),
-    ("budget 500 iterations (the reference curves, cut)", {"truncate": 500}),
-    ("budget 2000 iterations", {"iterations": 2000}),
+# (row label, scope, ToyConfig changes); scope: "all", "shaky" (that experiment only), "cut"
+VARIANTS: tuple[tuple[str, str, dict], ...] = (
+    ("as chosen (ToyConfig defaults)", "all", {}),
+    ("reward weighting: indicator (sets of pairs)", "all", {"reward_weighting": "indicator"}),
+    ("reward weighting: count (every visit)", "all", {"reward_weighting": "count"}),
+    ("no policy step at the expert states of a batch", "all", {"policy_on_expert_states": False}),
+    ("step normalisation: distinct", "all", {"step_normalisation": "distinct"}),
+    ("step normalisation: mean", "all", {"step_normalisation": "mean"}),
+    ("EQB keeps the appendix's entropy terms", "all", {"eqb_entropy": "kept"}),
+    ("n = 1 SAC update per reward update", "all", {"sac_updates": 1}),
+    ("n = 30 SAC updates per reward update", "all", {"sac_updates": 30}),
+    ("batch size 32", "all", {"batch_size": 32}),
+    ("batch size 300", "all", {"batch_size": 300}),
+    ("half the iteration budget (the reference curves, cut)", "cut", {}),
+    ("twice the iteration budget", "all", {"iterations": "x2"}),
+    ("shaky hands: return = final path level", "shaky", {"parent_return": "final"}),
+    ("shaky hands: gamma = 1 (as the plain toy)", "shaky", {"gamma": 1.0}),
+    ("shaky hands: gamma = 0.99", "shaky", {"gamma": 0.99}),
+    ("shaky hands: gamma = 0.9", "shaky", {"gamma": 0.9}),
 )
 
 
-def truncated(curves: Curves, iterations: int) -> Curves:
-    cut = Curves(**{**curves.__dict__})
-    cut.returns = curves.returns[:, : iterations + 1]
-    return cut
+def cut(curves: Curves, iterations: int) -> Curves:
+    return Curves(**{**curves.__dict__, "returns": curves.returns[:, : iterations + 1]})
 
 
 def sensitivity_table(
@@ -41,27 +44,29 @@ def sensitivity_table(
     seeds: range,
     workers: int,
     log: Callable[[str], None],
-    variants: tuple[tuple[str, dict], ...] = VARIANTS,
+    variants: tuple[tuple[str, str, dict], ...] = VARIANTS,
 ) -> str:
     """Run each variant and return the table (one row per variant, PASS/FAIL per claim)."""
     rows = []
     reference = None
-    for name, change in variants:
+    for name, scope, change in variants:
         log(f"sensitivity: {name}")
-        if "truncate" in change:
-            budget = min(change["truncate"], config.iterations)
-            curves = truncated(reference, budget) if reference is not None else None
+        change = {k: 2 * getattr(config, k) if v == "x2" else v for k, v in change.items()}
+        if scope == "cut":
+            curves = cut(reference, config.iterations // 2)
+        elif scope == "shaky":
+            shaky = run_experiments(
+                config, seeds, workers, False, experiments=("shaky",), shaky_changes=change
+            )
+            curves = merge(only(reference, "tree"), shaky)
         else:
             curves = run_experiments(config.with_(**change), seeds, workers, progress=False)
-            if not change:
-                reference = curves
-        if curves is None:
-            continue
+        if reference is None:
+            reference = curves
         claims = ClaimChecker(curves).all()
         rows.append((name, ["PASS" if c.passed else "FAIL" for c in claims]))
     width = max(len(name) for name, _ in rows)
     lines = [f"{'setting':<{width}}   (a)   (b)   (c)   (d)"]
-    lines += [
-        f"{name:<{width}}   " + "  ".join(f"{v:<4}" for v in verdicts) for name, verdicts in rows
-    ]
+    for name, verdicts in rows:
+        lines.append(f"{name:<{width}}   " + "  ".join(f"{v:<4}" for v in verdicts))
     return "\n".join(lines)
