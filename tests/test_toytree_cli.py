@@ -161,3 +161,17 @@ def test_failed_run_keeps_previous_results(tmp_path):
     assert done.returncode == 2 and "NaN" in done.stderr
     assert (tmp_path / "curves.csv").read_text() == "previous results\n"
     assert sorted(os.listdir(tmp_path)) == ["curves.csv"]  # no staging leftovers
+
+
+def test_sensitivity_table_reruns_and_cuts():
+    from toytree.config import ToyConfig
+    from toytree.sensitivity import VARIANTS, sensitivity_table
+
+    config = ToyConfig(iterations=10, sac_updates=1, rollouts=2, eval_episodes=8, depth=3)
+    chosen = (VARIANTS[0], next(v for v in VARIANTS if v[1] == "cut"),
+              next(v for v in VARIANTS if v[1] == "shaky"))  # fmt: skip
+    logged = []
+    table = sensitivity_table(config, range(2), 1, logged.append, chosen).splitlines()
+    assert len(table) == 4 and len(logged) == 3
+    assert table[0].split()[-4:] == ["(a)", "(b)", "(c)", "(d)"]
+    assert all(row.split()[-4:] and set(row.split()[-4:]) <= {"PASS", "FAIL"} for row in table[1:])

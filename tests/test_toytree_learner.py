@@ -5,6 +5,7 @@ import pytest
 
 from toytree import METHODS, ToyConfig, expert_return, learning_curves, train
 from toytree.learner import LaneLearner, episode_uniforms, run_episodes
+from toytree.runs import train_lanes
 from toytree.tables import Replay
 
 SMALL = ToyConfig(branching=4, depth=4, iterations=12, sac_updates=2, rollouts=4)
@@ -35,7 +36,7 @@ def test_erb_batch_composition(method, fraction, n_expert):
 @pytest.mark.parametrize("method", METHODS)
 def test_same_seed_bit_identical_whatever_runs_beside_it(method):
     alone = learning_curves(SMALL, method, [3])
-    again = learning_curves(SMALL, method, [3])
+    again = train_lanes(SMALL, method, [3])[0]  # recomputed, not the cached copy
     together = learning_curves(SMALL, method, [7, 3, 1])
     assert np.array_equal(alone, again) and np.array_equal(alone[0], together[1])
     assert not np.array_equal(together[0], together[1])  # other seeds differ

@@ -45,62 +45,29 @@ def test_bc_gradient_matches_autograd():
     assert updates.bc_gradient(pi, 0) == pytest.approx(v.grad.numpy(), abs=1e-15)
 
 
+def target(done=0.0, q_sampled=2.0, q_expert=None, logp_expert=None, eqb=False):
+    """One transition's critic target with r = 0.5, pi(a~'|s') = 1/4, gamma = alpha = 1."""
+    return updates.critic_targets(
+        np.array([0.5]), np.array([done]), np.array([q_sampled]), np.log([0.25]),
+        None if q_expert is None else np.array([q_expert]),
+        None if logp_expert is None else np.log([logp_expert]),
+        np.array([True]) if eqb else None, 1.0, 1.0, 1.0,
+    )[0]  # fmt: skip
+
+
 def test_sac_and_eqb_targets_by_hand():
-    # r = 0.5, Q(s', a~') = 2, pi(a~'|s') = 1/4, Q(s', a'_E) = 3, gamma = alpha = 1
-    y_sac = updates.critic_targets(
-        np.array([0.5]),
-        np.array([0.0]),
-        np.array([2.0]),
-        np.log([0.25]),
-        None,
-        None,
-        None,
-        1.0,
-        1.0,
-        1.0,
+    # Q(s', a~') = 2; EQB also sees Q(s', a'_E) = 3
+    assert target() == pytest.approx(0.5 + 2 + math.log(4), abs=1e-15)
+    assert target(q_expert=3.0, eqb=True) == pytest.approx(
+        0.5 + math.log(math.e**3 + math.e**2), abs=1e-14
     )
-    assert y_sac == pytest.approx([0.5 + 2 + math.log(4)], abs=1e-15)
-    y_eqb = updates.critic_targets(
-        np.array([0.5]),
-        np.array([0.0]),
-        np.array([2.0]),
-        np.log([0.25]),
-        np.array([3.0]),
-        None,
-        np.array([True]),
-        1.0,
-        1.0,
-        1.0,
-    )
-    assert y_eqb == pytest.approx([0.5 + math.log(math.e**3 + math.e**2)], abs=1e-14)
     assert 0.5 + math.log(math.e**3 + math.e**2) == pytest.approx(3.8132617, abs=1e-7)
-    # the kept-entropy form adds -log pi inside each exponent (appendix)
-    y_kept = updates.critic_targets(
-        np.array([0.5]),
-        np.array([0.0]),
-        np.array([2.0]),
-        np.log([0.25]),
-        np.array([3.0]),
-        np.log([0.5]),
-        np.array([True]),
-        1.0,
-        1.0,
-        1.0,
+    # the kept-entropy form adds -log pi inside each exponent (appendix), pi(a'_E|s') = 1/2
+    assert target(q_expert=3.0, logp_expert=0.5, eqb=True) == pytest.approx(
+        0.5 + math.log(math.e**3 * 2 + math.e**2 * 4), abs=1e-14
     )
-    assert y_kept == pytest.approx([0.5 + math.log(math.e**3 * 2 + math.e**2 * 4)], abs=1e-14)
     # a terminal transition keeps only the reward; one TD step moves Q by eta_Q (y - Q)
-    assert updates.critic_targets(
-        np.array([0.5]),
-        np.array([1.0]),
-        np.array([9.0]),
-        np.array([-1.0]),
-        None,
-        None,
-        None,
-        1.0,
-        1.0,
-        1.0,
-    ) == pytest.approx([0.5])
+    assert target(done=1.0, q_sampled=9.0) == pytest.approx(0.5)
     assert updates.td_step(1.0, 3.886294361, 0.01) == pytest.approx(0.02886294361)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
@@ -105,7 +106,15 @@ def take_snapshot(learner: LaneLearner, lane: int, iteration: int) -> Snapshot:
 
 
 def learning_curves(config: ToyConfig, method: str, seeds: Iterable[int]) -> np.ndarray:
-    """True return per iteration, (n_seeds, iterations + 1); deterministic for given seeds."""
+    """True return per iteration, (n_seeds, iterations + 1); deterministic for given seeds.
+
+    Results are cached (a copy is returned), so a slider moved back to a value it has shown
+    before redraws at once."""
+    return _cached_curves(config, method, tuple(int(s) for s in seeds)).copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_curves(config: ToyConfig, method: str, seeds: tuple[int, ...]) -> np.ndarray:
     return train_lanes(config, method, seeds)[0]
 
 
