@@ -41,8 +41,12 @@ print({MARKER!r} + json.dumps(_times))
 def time_notebook(name: str, smoke: bool) -> tuple[float, dict[str, list[float]]]:
     notebook = jupytext.read(NOTEBOOKS / f"{name}.py")
     os.environ["COURSE_SMOKE"] = "1" if smoke else "0"
-    client = NotebookClient(notebook, timeout=900, kernel_name="python3",
-                            resources={"metadata": {"path": str(NOTEBOOKS)}})
+    client = NotebookClient(
+        notebook,
+        timeout=900,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(NOTEBOOKS)}},
+    )
     start = time.perf_counter()  # the kernel's start counts: a student waits for it too
     with client.setup_kernel():
         for index, cell in enumerate(notebook.cells):
@@ -64,9 +68,14 @@ def main() -> None:
     print(f"{'notebook':20s} {'full run':>9s}  slider redraws: median / slowest, all positions")
     for name in names:
         elapsed, panels = time_notebook(name, args.smoke)
-        redraws = "; ".join(
-            f"{panel}: {len(t)} positions, {sorted(t)[len(t) // 2]:.3f} / {max(t):.3f} s"
-            for panel, t in panels.items() if t) or "no slider"
+        redraws = (
+            "; ".join(
+                f"{panel}: {len(t)} positions, {sorted(t)[len(t) // 2]:.3f} / {max(t):.3f} s"
+                for panel, t in panels.items()
+                if t
+            )
+            or "no slider"
+        )
         print(f"{name:20s} {elapsed:8.1f}s  {redraws}", flush=True)
 
 

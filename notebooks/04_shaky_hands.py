@@ -84,12 +84,14 @@ HTML(table)
 # ## Does the paper's claim hold here?
 #
 # The paper's Figure 1 (right) shows BC plateauing below ERB and ERB+EQB under shaky hands. The
-# next cell checks that claim on the curves above, with the plateau taken as the mean return over
-# the last 10% of the iterations, and prints what it finds: this course reports what the package
-# measures, whichever way it goes.
+# next cell checks that claim on the curves above, with the plateau measured as claim (d) of
+# `python -m toytree claims` measures it (the mean return over the last 10% of the iterations),
+# and prints what it finds: this course reports what the package measures, whichever way it goes.
 
 # %%
-plateau = {m: course.plateau(course.curves(base, m, SEEDS)) for m in METHODS}
+from toytree.claims import plateau as plateau_of
+
+plateau = {m: plateau_of(course.curves(base, m, SEEDS)) for m in METHODS}
 for method, values in plateau.items():
     print(f"{method:10s} plateau {values.mean():.2f} +- {values.std():.2f}")
 holds = all(plateau["bc"].mean() < plateau[m].mean() for m in ("erb", "erb+eqb"))

@@ -40,9 +40,19 @@ def build_book() -> tuple[subprocess.CompletedProcess, Path]:
     env = dict(os.environ, COURSE_SMOKE="1")
     jupyter_book = Path(sys.executable).with_name("jupyter-book")
     process = subprocess.run(
-        [str(jupyter_book), "build", str(ROOT / "book"), "--warningiserror",
-         "--path-output", str(out)],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+        [
+            str(jupyter_book),
+            "build",
+            str(ROOT / "book"),
+            "--warningiserror",
+            "--path-output",
+            str(out),
+        ],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
     )
     return process, out / "_build" / "html"
 

@@ -25,10 +25,11 @@ def test_book_loads_nothing_from_the_network():
     for page in chapter_pages():
         text = (html / f"{page}.html").read_text()
         # scripts, styles, images and frames must be local (a link in the prose may be absolute)
-        remote = re.findall(r'<(?:script|link|img|iframe)\b[^>]*(?:src|href)="(https?:[^"]+)"',
-                            text)
+        remote = re.findall(
+            r'<(?:script|link|img|iframe)\b[^>]*(?:src|href)="(https?:[^"]+)"', text
+        )
         assert remote == [], (page, remote)
-        assert '_static/mathjax/tex-svg.js' in text, page
+        assert "_static/mathjax/tex-svg.js" in text, page
     assert (html / "_static" / "mathjax" / "tex-svg.js").stat().st_size > 1_000_000
 
 

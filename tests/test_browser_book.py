@@ -20,8 +20,13 @@ OVERFLOWING_DISPLAYS_JS = """() => Array.from(document.querySelectorAll('article
     .filter(d => { const svg = d.querySelector('mjx-container svg');
                    return svg && svg.getBoundingClientRect().width
                                  > d.getBoundingClientRect().width + 1; }).length"""
-TOY_NOTEBOOKS = {"notebooks/01_irl_on_a_tree", "notebooks/02_erb", "notebooks/03_eqb",
-                 "notebooks/04_shaky_hands", "notebooks/05_branching"}
+TOY_NOTEBOOKS = {
+    "notebooks/01_irl_on_a_tree",
+    "notebooks/02_erb",
+    "notebooks/03_eqb",
+    "notebooks/04_shaky_hands",
+    "notebooks/05_branching",
+}
 
 
 def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
@@ -31,8 +36,12 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
         page = browser.new_page(viewport={"width": 1280, "height": 900})  # a laptop screen
         remote_requests: list[str] = []
         page_errors: list[str] = []
-        page.on("request", lambda r: None if r.url.startswith(("file:", "data:", "blob:"))
-                else remote_requests.append(r.url))
+        page.on(
+            "request",
+            lambda r: None
+            if r.url.startswith(("file:", "data:", "blob:"))
+            else remote_requests.append(r.url),
+        )
         page.on("pageerror", lambda e: page_errors.append(str(e)))
         for name in chapter_pages():
             page.goto((html / f"{name}.html").as_uri())
@@ -42,7 +51,8 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
             page.evaluate("() => MathJax.startup.promise")
             typeset = page.locator("article mjx-container svg").count()
             raw = page.locator("article .math").evaluate_all(
-                "els => els.filter(e => !e.querySelector('mjx-container')).length")
+                "els => els.filter(e => !e.querySelector('mjx-container')).length"
+            )
             assert typeset > 0 and raw == 0, (name, typeset, raw)
             assert page.locator("article mjx-merror").count() == 0, name  # no TeX errors
             # no TeX left as text: the prose, without code and typeset math, has no $ or \macro
@@ -52,7 +62,8 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
             assert page.evaluate(OVERFLOWING_DISPLAYS_JS) == 0, f"{name}: an equation overflows"
             images = page.evaluate(
                 "() => Array.from(document.querySelectorAll('article img'))"
-                ".map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])")
+                ".map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])"
+            )
             if name in TOY_NOTEBOOKS:
                 assert images, f"{name} shows no figure"
             assert all(ok for _, ok in images), (name, images)

@@ -40,10 +40,20 @@ def test_moving_the_eta_slider_in_voila_redraws_the_plot():
     port = free_port()
     url = f"http://127.0.0.1:{port}/"
     server = subprocess.Popen(
-        [sys.executable, "-m", "voila", str(ROOT / "notebooks" / "03_eqb.ipynb"),
-         f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1"],
-        cwd=ROOT, env=dict(os.environ, COURSE_SMOKE="1"),
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        [
+            sys.executable,
+            "-m",
+            "voila",
+            str(ROOT / "notebooks" / "03_eqb.ipynb"),
+            f"--port={port}",
+            "--no-browser",
+            "--Voila.ip=127.0.0.1",
+        ],
+        cwd=ROOT,
+        env=dict(os.environ, COURSE_SMOKE="1"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
     try:
         wait_until_listening(port, server)
@@ -69,7 +79,9 @@ def test_moving_the_eta_slider_in_voila_redraws_the_plot():
             page.mouse.up()
             page.wait_for_function(
                 "([sel, old]) => document.querySelector(sel).innerText !== old",
-                arg=[f"{PANEL} .widget-html-content", before_caption], timeout=30_000)
+                arg=[f"{PANEL} .widget-html-content", before_caption],
+                timeout=30_000,
+            )
             print(f"browser redraw after release: {time.monotonic() - start:.2f} s")
 
             assert page.locator(f"{PANEL} .widget-readout").inner_text().strip() == "1.0e-2"

@@ -65,7 +65,7 @@ PROBES = {
     },
     "06_mujoco": {
         "shared": "[mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target,"
-                  " mujoco_exp.irl.erb_batch is recipes.erb_batch]",
+        " mujoco_exp.irl.erb_batch is recipes.erb_batch]",
         "experts": "sorted(experts)",
         "live_rows": "{k: len(v) for k, v in live_rows.items()}",
         "live_iterations": "LIVE_ITERATIONS",
@@ -76,8 +76,9 @@ MARKER = "COURSE-PROBE "
 
 def probe_cell(name: str) -> nbformat.NotebookNode:
     values = ", ".join(f"{key!r}: {expr}" for key, expr in PROBES[name].items())
-    source = (f"import dataclasses, json\n"
-              f"print({MARKER!r} + json.dumps({{{values}}}, default=float))")
+    source = (
+        f"import dataclasses, json\nprint({MARKER!r} + json.dumps({{{values}}}, default=float))"
+    )
     return nbformat.v4.new_code_cell(source)
 
 
@@ -89,8 +90,12 @@ def executed(name: str) -> tuple[nbformat.NotebookNode, dict]:
     before = os.environ.get("COURSE_SMOKE")
     os.environ["COURSE_SMOKE"] = "1"  # the kernel inherits the environment
     try:
-        NotebookClient(notebook, timeout=300, kernel_name="python3",
-                       resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+        NotebookClient(
+            notebook,
+            timeout=300,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(NOTEBOOKS)}},
+        ).execute()
     finally:
         if before is None:
             del os.environ["COURSE_SMOKE"]
@@ -115,10 +120,13 @@ def test_notebook_runs_in_smoke_mode_without_errors_or_warnings(name):
             assert output.output_type != "error", (name, output.get("evalue"))
             if output.output_type == "stream" and output.name == "stderr":
                 # only progress bars may write to stderr (the book leaves stderr out)
-                lines = [line for line in output.text.replace("\r", "\n").splitlines()
-                         if line.strip()]
+                lines = [
+                    line for line in output.text.replace("\r", "\n").splitlines() if line.strip()
+                ]
                 assert all("it/s" in line or "s/it" in line or "%|" in line for line in lines), (
-                    name, output.text[-500:])
+                    name,
+                    output.text[-500:],
+                )
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -127,15 +135,20 @@ def test_paired_ipynb_matches_its_py_source_and_has_no_outputs(name):
     paired = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
     assert paired.metadata.get("jupytext", {}).get("formats") == "ipynb,py:percent"
     assert [(c.cell_type, c.source) for c in paired.cells] == [
-        (c.cell_type, c.source) for c in source.cells]
-    assert all(not c.get("outputs") and c.get("execution_count") is None
-               for c in paired.cells if c.cell_type == "code")
+        (c.cell_type, c.source) for c in source.cells
+    ]
+    assert all(
+        not c.get("outputs") and c.get("execution_count") is None
+        for c in paired.cells
+        if c.cell_type == "code"
+    )
 
 
 def test_first_code_cell_reads_the_smoke_switch():
     for name in NAMES:
-        first = next(c for c in jupytext.read(NOTEBOOKS / f"{name}.py").cells
-                     if c.cell_type == "code")
+        first = next(
+            c for c in jupytext.read(NOTEBOOKS / f"{name}.py").cells if c.cell_type == "code"
+        )
         assert "course.smoke_mode()" in first.source, name
 
 
@@ -170,8 +183,10 @@ def test_notebook_3_eqb_closed_form_equals_brute_force_and_slider_redraws():
     base = config_of(probe["config"])
     assert probe["etas"] == [1e-4, 1e-3, 1e-2]  # the smoke slider: 10^-4 .. 10^-2 in decades
     for eta in probe["etas"]:
-        finals = {m: learning_curves(base.with_(policy_lr=eta), m, range(probe["seeds"]))[:, -1]
-                  for m in ("erb", "erb+eqb")}
+        finals = {
+            m: learning_curves(base.with_(policy_lr=eta), m, range(probe["seeds"]))[:, -1]
+            for m in ("erb", "erb+eqb")
+        }
         expected = finals["erb+eqb"].mean() - finals["erb"].mean()
         assert probe["advantage"][str(eta)] == pytest.approx(expected, rel=1e-12, abs=1e-12)
     # the last move of the notebook put the slider at 1e-4; the caption is that position's table
@@ -208,10 +223,13 @@ def test_notebook_5_gains_are_the_package_s():
     base = config_of(probe["config"])
     for b, gains in probe["gains"].items():
         config = base.with_(branching=int(b))
-        final = {m: learning_curves(config, m, range(probe["seeds"]))[:, -1].mean()
-                 for m in ("maxentirl", "erb")}
-        assert gains["erb"] == pytest.approx(final["erb"] - final["maxentirl"], rel=1e-12,
-                                             abs=1e-12)
+        final = {
+            m: learning_curves(config, m, range(probe["seeds"]))[:, -1].mean()
+            for m in ("maxentirl", "erb")
+        }
+        assert gains["erb"] == pytest.approx(
+            final["erb"] - final["maxentirl"], rel=1e-12, abs=1e-12
+        )
 
 
 def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
@@ -219,7 +237,9 @@ def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
     assert probe["shared"] == [True, True]
     shipped = (ROOT / "experts" / "InvertedDoublePendulum-v5" / "demos.npz").exists()
     if shipped:
-        assert probe["live_rows"] == {"none": probe["live_iterations"],
-                                      "erb+eqb": probe["live_iterations"]}
+        assert probe["live_rows"] == {
+            "none": probe["live_iterations"],
+            "erb+eqb": probe["live_iterations"],
+        }
     else:
         assert probe["live_rows"] == {}

@@ -194,13 +194,6 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
 # Learning curves: cached, plotted, summarised
 # --------------------------------------------------------------------------------------------
 
-METHOD_COLOURS = {
-    "maxentirl": "tab:blue",
-    "erb": "tab:orange",
-    "erb+eqb": "tab:green",
-    "bc": "tab:red",
-}
-
 
 @functools.cache
 def curves(config: ToyConfig, method: str, seeds: int) -> np.ndarray:
@@ -218,12 +211,6 @@ def iterations_to(curve_set: np.ndarray, level: float) -> np.ndarray:
     first = reached.argmax(axis=1).astype(np.float64)
     first[~reached.any(axis=1)] = np.nan
     return first
-
-
-def plateau(curve_set: np.ndarray, tail: float = 0.1) -> np.ndarray:
-    """Per seed, the mean return over the last ``tail`` share of the iterations."""
-    n = max(1, int(round(tail * curve_set.shape[1])))
-    return curve_set[:, -n:].mean(axis=1)
 
 
 def _iterations_text(first: np.ndarray, last_iteration: int) -> str:
@@ -258,13 +245,12 @@ def curves_summary(
 
 def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, title: str) -> None:
     """Mean true return per iteration with a band of one standard deviation over seeds, one line
-    per method, and the expert's return dashed: the layout of the paper's toy figures."""
+    per method (``toytree.plots.band``, as in the package's own figures), and the expert's
+    return dashed: the layout of the paper's toy figures."""
+    from toytree.plots import band
+
     for method, curve_set in curve_sets.items():
-        mean, std = curve_set.mean(axis=0), curve_set.std(axis=0)
-        x = np.arange(len(mean))
-        colour = METHOD_COLOURS.get(method)
-        ax.plot(x, mean, label=method, color=colour)
-        ax.fill_between(x, mean - std, mean + std, alpha=0.25, color=colour)
+        band(ax, curve_set, method)
     ax.axhline(expert, color="grey", linestyle="--", linewidth=1, label="expert")
     ax.set_xlabel("iteration")
     ax.set_ylabel("true return")
