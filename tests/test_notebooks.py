@@ -243,3 +243,19 @@ def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
         }
     else:
         assert probe["live_rows"] == {}
+
+
+def test_a_students_own_pyplot_figure_still_shows_after_the_course_helpers():
+    """The helpers draw on plain Figure objects and leave the kernel's inline backend alone."""
+    notebook = nbformat.v4.new_notebook()
+    notebook.cells = [
+        nbformat.v4.new_code_cell(
+            "from toytree import ToyConfig, course\n"
+            "fig, caption = course.comparison_drawing(ToyConfig(iterations=3), ['erb'], 1, 't')\n"
+            "course.show(fig)"
+        ),
+        nbformat.v4.new_code_cell("import matplotlib.pyplot as plt\nplt.plot([1, 2])\nplt.show()"),
+    ]
+    NotebookClient(notebook, timeout=120, kernel_name="python3").execute()
+    assert any("image/png" in out.get("data", {}) for out in notebook.cells[0].outputs)
+    assert any("image/png" in out.get("data", {}) for out in notebook.cells[1].outputs)
