@@ -1,7 +1,10 @@
 """``train-expert``: SAC on the true reward, resumable, with a training curve.
 
 The run folder holds config.json, metrics.csv (the training curve: one row per evaluation),
-checkpoint.pt (everything to resume) and actor.pt (the actor alone, for ``demos``).
+checkpoint.pt (everything to resume), actor.pt (the latest actor alone, for ``demos``) and
+actor_best.pt (the actor of the best deterministic evaluation so far: SAC on Hopper can
+collapse for a few evaluations and recover, so the latest actor is not always the one to ship;
+``demos`` evaluates it again on fresh episodes, so the selection does not inflate its returns).
 Checkpoints are taken between episodes, so a resumed run continues exactly where the
 checkpointed one was (the replay buffer is kept whole unless ``--checkpoint-buffer`` says
 otherwise; a trimmed buffer is the one inexactness, and it is the run's documented choice).
@@ -24,14 +27,14 @@ from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
 from mujoco_exp.sac import UpdateInfo
 
 
-def save_actor(run: RunDir, learner: Learner) -> None:
+def save_actor(run: RunDir, learner: Learner, name: str = "actor.pt") -> None:
     buf = io.BytesIO()
     torch.save({"env": learner.config.env, "hidden": learner.config.hidden,
                 "obs_dim": learner.obs_dim, "act_dim": learner.act_dim,
                 "act_limit": learner.act_limit, "total_steps": learner.total_steps,
                 "seed": learner.config.seed,
                 "actor": learner.sac.actor.state_dict()}, buf)
-    atomic_write_bytes(run.path / "actor.pt", buf.getvalue())
+    atomic_write_bytes(run.path / name, buf.getvalue())
 
 
 def train_expert(config: ExpertConfig) -> RunDir:
@@ -39,10 +42,11 @@ def train_expert(config: ExpertConfig) -> RunDir:
     learner = Learner(config)  # checks the env before the run folder is touched
     run = RunDir(config.out, config, kind="expert", mutable=ExpertConfig.MUTABLE)
     state = run.load()
-    elapsed, last_checkpoint = 0.0, 0
+    elapsed, last_checkpoint, best_return = 0.0, 0, -np.inf
     if state is not None:
         learner.load_state_dict(state["learner"])
         elapsed, last_checkpoint = state["elapsed"], learner.total_steps
+        best_return = state.get("best_return", -np.inf)  # older checkpoints did not keep it
     n_rows = len(run.rows())
     # Losses since the last curve row; checkpointed so a resumed row averages the same updates.
     losses: list[tuple[float, float]] = [] if state is None else state["losses"]
@@ -54,7 +58,7 @@ def train_expert(config: ExpertConfig) -> RunDir:
         weights = sum(float(p.detach().sum()) for p in learner.sac.actor.parameters())
         check_finite({"actor weights": weights}, f"at step {learner.total_steps}")
         run.save({"learner": learner.state_dict(), "elapsed": elapsed + time.time() - start,
-                  "losses": losses}, n_rows)
+                  "losses": losses, "best_return": best_return}, n_rows)
         save_actor(run, learner)
 
     start = last_checkpoint_time = time.time()
@@ -78,6 +82,9 @@ def train_expert(config: ExpertConfig) -> RunDir:
                             "loss_q": float(loss_q), "loss_pi": float(loss_pi),
                             "alpha": learner.sac.alpha})
             n_rows += 1
+            if ev["det_return_mean"] > best_return:
+                best_return = ev["det_return_mean"]
+                save_actor(run, learner, "actor_best.pt")
             bar.set_postfix(det=round(ev["det_return_mean"]), stoch=round(ev["stoch_return_mean"]))
         due = (learner.total_steps - last_checkpoint >= config.checkpoint_every
                or time.time() - last_checkpoint_time >= 60 * config.checkpoint_minutes)

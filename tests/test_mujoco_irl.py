@@ -16,9 +16,9 @@ import pytest
 import torch
 
 import mujoco_exp.demos
-from mujoco_exp.config import OBJECTIVES, DemosConfig, IRLConfig
+from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
 from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
-from mujoco_exp.expert import load_actor_file
+from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl
 
 ENV = "InvertedPendulum-v5"
@@ -145,3 +145,17 @@ def test_kill_9_then_same_command_resumes(demos, tmp_path):
     reference = run_irl(tiny(demos, tmp_path / "ref", iterations=3, sac_steps=300),
                         progress=False)
     assert rows(out) == rows(reference.path)
+
+
+def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
+    """actor_best.pt is the actor of the best deterministic evaluation, actor.pt the latest."""
+    out = tmp_path / "expert"
+    train_expert(ExpertConfig(env="InvertedPendulum-v5", steps=300, random_steps=100, hidden=16,
+                              eval_every=100, eval_episodes=1, out=str(out)))
+    with open(out / "metrics.csv") as f:
+        curve = list(csv.DictReader(f))
+    best_row = max(curve, key=lambda row: float(row["det_return_mean"]))
+    best = torch.load(out / "actor_best.pt", weights_only=False)
+    latest = torch.load(out / "actor.pt", weights_only=False)
+    assert best["total_steps"] == int(best_row["step"])
+    assert latest["total_steps"] == 300
