@@ -70,7 +70,7 @@ def main() -> None:
         elapsed, panels = time_notebook(name, args.smoke)
         redraws = (
             "; ".join(
-                f"{panel}: {len(t)} positions, {sorted(t)[len(t) // 2]:.3f} / {max(t):.3f} s"
+                f"{panel}: {len(t)} redraws, {sorted(t)[len(t) // 2]:.3f} / {max(t):.3f} s"
                 for panel, t in panels.items()
                 if t
             )
