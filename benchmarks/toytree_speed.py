@@ -106,7 +106,7 @@ def time_updates(updates: int = 200, loop_updates: int = 5) -> None:
     start = time.perf_counter()
     for slots, u_next in draws[:loop_updates]:
         batch = np.take(learner.replay.data.reshape(-1, 4), slots[0], axis=0)
-        use_eqb = learner.expert_slot[:one] & (batch[:, 3] == 0)
+        use_eqb = learner.eqb_slot[:one] & (batch[:, 3] == 0)
         loop_sac_update(
             t.q,
             t.reward,

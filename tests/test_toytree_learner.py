@@ -43,6 +43,16 @@ def test_same_seed_bit_identical_whatever_runs_beside_it(method):
     assert alone.shape == (1, SMALL.iterations + 1)
 
 
+def test_methods_side_by_side_match_methods_alone():
+    methods = ["erb+eqb", "maxentirl", "erb"]
+    mixed = train_lanes(SMALL, methods, [2, 2, 2], policy_lrs=[1e-2, 1e-3, 1e-4])[0]
+    for lane, (method, lr) in enumerate(zip(methods, [1e-2, 1e-3, 1e-4], strict=True)):
+        alone = train_lanes(SMALL.with_(policy_lr=lr), method, [2])[0][0]
+        assert np.array_equal(mixed[lane], alone)
+    with pytest.raises(ValueError, match="bc"):
+        LaneLearner(SMALL, ["bc", "erb"], np.arange(2))
+
+
 def test_exact_return_matches_monte_carlo():
     config = SMALL.with_(shaky=0.3)
     learner = LaneLearner(config, "erb", np.arange(2))

@@ -125,7 +125,8 @@ def test_vectorised_update_equals_per_transition_autograd_loop(method):
     u_next = rng.random(slots.size)
     before = t.q.copy(), t.reward.copy(), t.logits.copy()
     batch = learner.sac_update(slots, u_next)
-    use_eqb = learner.expert_slot & (batch[:, 3] == 0) & (method == "erb+eqb")
+    eqb_slot = learner.expert_slot & (method == "erb+eqb")
+    use_eqb = eqb_slot & (batch[:, 3] == 0)
     q, logits = loop_sac_update(
         *before, batch, u_next, use_eqb, learner.slot_lr, config.q_lr, 1.0, 1.0, 1.0
     )

@@ -217,7 +217,7 @@ def command_run(args: argparse.Namespace) -> None:
             f"AUC {auc(curve[None], expert)[0]:.3f}"
         )
     if out is not None:
-        job = Job("run", config, args.method, (config.policy_lr,), seeds)
+        job = Job("run", config, (args.method,), (config.policy_lr,), seeds)
         with tempfile.TemporaryDirectory(dir=out, prefix=".staging-") as stage:
             write_curves(collect_curves([job], [returns]), os.path.join(stage, "curves.csv"))
             publish(stage, out, ("curves.csv",))

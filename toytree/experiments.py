@@ -35,13 +35,17 @@ COLUMNS = (
 
 @dataclass(frozen=True)
 class Job:
-    """One method on one tree, for every seed and every eta_pi listed (trained side by side)."""
+    """Learners on one tree trained side by side: every method x eta_pi x seed listed."""
 
     experiment: str
     config: ToyConfig
-    method: str
+    methods: tuple[str, ...]
     policy_lrs: tuple[float, ...]
     seeds: tuple[int, ...]
+
+    def lanes(self) -> list[tuple[str, float, int]]:
+        """(method, eta_pi, seed) of each lane, in lane order."""
+        return [(m, lr, s) for m in self.methods for lr in self.policy_lrs for s in self.seeds]
 
 
 @dataclass
@@ -70,22 +74,39 @@ class Curves:
         return self.returns[mask]
 
 
-def experiment_jobs(config: ToyConfig, seeds: Iterable[int]) -> list[Job]:
-    """The tree grid (branching x eta_pi x method) and the shaky-hands methods."""
+def experiment_jobs(
+    config: ToyConfig,
+    seeds: Iterable[int],
+    experiments: tuple[str, ...] = ("tree", "shaky"),
+    shaky_changes: dict | None = None,
+) -> list[Job]:
+    """The tree grid (branching x eta_pi x method) and the shaky-hands methods;
+    ``shaky_changes`` are ToyConfig fields changed in the shaky-hands experiment only."""
     seeds = tuple(seeds)
-    jobs = [
-        Job(
-            "tree",
-            config.with_(branching=b, shaky=0.0, parent_action=False),
-            m,
-            config.grid_policy_lrs,
-            seeds,
+    jobs = []
+    if "tree" in experiments:
+        # one job per tree and method (15 learners each, a few hundred MB at most for b = 15);
+        # the costliest first, so that two workers finish together
+        jobs += [
+            Job(
+                "tree",
+                config.with_(branching=b, shaky=0.0, parent_action=False),
+                (m,),
+                config.grid_policy_lrs,
+                seeds,
+            )
+            for m in TREE_METHODS
+            for b in sorted(config.grid_branchings, reverse=True)
+        ]
+    if "shaky" in experiments:
+        shaky = config.with_(
+            shaky=config.shaky_probability, parent_action=True, **(shaky_changes or {})
         )
-        for b in config.grid_branchings
-        for m in TREE_METHODS
-    ]
-    shaky = config.with_(shaky=config.shaky_probability, parent_action=True)
-    jobs += [Job("shaky", shaky, m, (config.shaky_policy_lr,), seeds) for m in SHAKY_METHODS]
+        lr = (config.shaky_policy_lr,)
+        jobs += [
+            Job("shaky", shaky, TREE_METHODS, lr, seeds),
+            Job("shaky", shaky, ("bc",), lr, seeds),
+        ]
     return jobs
 
 
@@ -98,9 +119,8 @@ def _init_worker(queue) -> None:
 
 
 def run_job(job: Job) -> np.ndarray:
-    """Train a job's lanes (eta_pi major, seed minor); returns (lanes, iterations + 1)."""
-    lrs = np.repeat(job.policy_lrs, len(job.seeds))
-    seeds = np.tile(job.seeds, len(job.policy_lrs))
+    """Train a job's lanes; returns (lanes, iterations + 1) in ``job.lanes()`` order."""
+    methods, lrs, seeds = zip(*job.lanes(), strict=True)
     ticks = [0]
 
     def tick() -> None:
@@ -109,17 +129,22 @@ def run_job(job: Job) -> np.ndarray:
             _progress_queue.put(25)
 
     with np.errstate(all="ignore"):  # a diverging run is reported from its NaN returns
-        returns, _, _ = train_lanes(job.config, job.method, seeds, lrs, on_iteration=tick)
+        returns, _, _ = train_lanes(job.config, methods, seeds, lrs, on_iteration=tick)
     if _progress_queue is not None:
         _progress_queue.put(ticks[0] % 25)
     return returns
 
 
 def run_experiments(
-    config: ToyConfig, seeds: Iterable[int], workers: int = 2, progress: bool = True
+    config: ToyConfig,
+    seeds: Iterable[int],
+    workers: int = 2,
+    progress: bool = True,
+    **which,
 ) -> Curves:
-    """Run every job of ``experiment_jobs`` in ``workers`` processes, with a tqdm bar."""
-    jobs = experiment_jobs(config, seeds)
+    """Run the jobs of ``experiment_jobs(config, seeds, **which)`` in ``workers`` processes,
+    longest first, with a tqdm bar over iterations."""
+    jobs = experiment_jobs(config, seeds, **which)
     total = sum(j.config.iterations + 1 for j in jobs)
     context = multiprocessing.get_context("fork")
     queue = context.Queue()
@@ -127,7 +152,7 @@ def run_experiments(
         tqdm(total=total, desc="toytree", unit="it", disable=not progress) as bar,
         context.Pool(workers, initializer=_init_worker, initargs=(queue,)) as pool,
     ):
-        pending = pool.map_async(run_job, jobs)
+        pending = pool.map_async(run_job, jobs, chunksize=1)
         while not pending.ready() or not queue.empty():
             try:
                 bar.update(queue.get(timeout=0.1))
@@ -143,15 +168,14 @@ def collect_curves(jobs: list[Job], results: list[np.ndarray]) -> Curves:
         for name in ("experiment", "branching", "depth", "shaky", "policy_lr", "method", "seed")
     }
     for job in jobs:
-        for lr in job.policy_lrs:
-            for seed in job.seeds:
-                rows["experiment"].append(job.experiment)
-                rows["branching"].append(job.config.branching)
-                rows["depth"].append(job.config.depth)
-                rows["shaky"].append(job.config.shaky)
-                rows["policy_lr"].append(lr)
-                rows["method"].append(job.method)
-                rows["seed"].append(seed)
+        for method, lr, seed in job.lanes():
+            for key, value in zip(
+                rows,
+                (job.experiment, job.config.branching, job.config.depth, job.config.shaky, lr,
+                 method, seed),
+                strict=True,
+            ):  # fmt: skip
+                rows[key].append(value)
     return Curves(
         experiment=rows["experiment"],
         branching=np.array(rows["branching"]),
@@ -161,6 +185,32 @@ def collect_curves(jobs: list[Job], results: list[np.ndarray]) -> Curves:
         method=rows["method"],
         seed=np.array(rows["seed"]),
         returns=np.concatenate(results, axis=0),
+    )
+
+
+def merge(first: Curves, second: Curves) -> Curves:
+    """The curves of both (same number of iterations)."""
+    return Curves(
+        first.experiment + second.experiment,
+        *(
+            np.concatenate([getattr(first, n), getattr(second, n)])
+            for n in ("branching", "depth", "shaky", "policy_lr")
+        ),
+        first.method + second.method,
+        np.concatenate([first.seed, second.seed]),
+        np.concatenate([first.returns, second.returns]),
+    )
+
+
+def only(curves: Curves, experiment: str) -> Curves:
+    """The curves of one experiment."""
+    keep = np.flatnonzero(np.array(curves.experiment) == experiment)
+    return Curves(
+        [curves.experiment[k] for k in keep],
+        *(getattr(curves, n)[keep] for n in ("branching", "depth", "shaky", "policy_lr")),
+        [curves.method[k] for k in keep],
+        curves.seed[keep],
+        curves.returns[keep],
     )
 
 

@@ -17,6 +17,7 @@ independent of its neighbours.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,8 +74,8 @@ def run_episodes(
     steps = []
     for t in range(u.shape[1]):
         key = base + node
-        weights = np.take(tables.weights, np.take(tables.index, key), axis=0)
-        chosen, _ = updates.sample_actions(weights, u[:, t, 0])
+        logits = np.take(tables.logits, np.take(tables.index, key), axis=0)
+        chosen = updates.sample_actions(logits, u[:, t, 0])
         action = mdp.executed_action(chosen, u[:, t, 1], u[:, t, 2]) if mdp.shaky else chosen
         if not mdp.parent_action:
             node = mdp.next_node(node, action)
@@ -104,20 +105,27 @@ def run_episodes(
 
 
 class LaneLearner:
-    """``len(seeds)`` independent tabular learners of one method on one tree."""
+    """``len(seeds)`` independent tabular learners on one tree: one per lane, each with its own
+    seed, eta_pi and method (any mix of maxentirl, erb and erb+eqb, or bc alone)."""
 
     def __init__(
         self,
         config: ToyConfig,
-        method: str,
+        method: str | Sequence[str],
         seeds: np.ndarray,
         policy_lrs: np.ndarray | None = None,
     ) -> None:
-        check_method(method)
         self.config = c = config
-        self.method = method
-        self.mdp = make_tree(config)
         self.n_lanes = len(seeds)
+        methods = [method] * self.n_lanes if isinstance(method, str) else list(method)
+        for name in set(methods):
+            check_method(name)
+        if len(methods) != self.n_lanes:
+            raise ValueError("one method per seed, please")
+        self.is_bc = "bc" in methods
+        if self.is_bc and set(methods) != {"bc"}:
+            raise ValueError("bc has no critic and no reward: train it in lanes of its own")
+        self.mdp = make_tree(config)
         lr = np.full(self.n_lanes, c.policy_lr) if policy_lrs is None else policy_lrs
         self.policy_lr = np.asarray(lr, dtype=np.float64)
         self.tables = Tables(
@@ -132,10 +140,20 @@ class LaneLearner:
         expert[:, :-1, Replay.NEXT] = self.expert_state[:, 1:]
         expert[..., Replay.DONE] = demo.done
         self.replay = Replay(expert, c.rollouts * self.mdp.depth * 64)
-        self.fraction = {"maxentirl": 0.0, "bc": 1.0}.get(method, c.expert_fraction)
-        self.n_expert = recipes.erb_split(c.batch_size, self.fraction)[0]
-        self.expert_slot_row = np.arange(c.batch_size) < self.n_expert
-        self.expert_slot = np.tile(self.expert_slot_row, self.n_lanes)
+        fraction = {"maxentirl": 0.0, "bc": 1.0}
+        self.n_expert = np.array(
+            [
+                recipes.erb_split(c.batch_size, fraction.get(m, c.expert_fraction))[0]
+                for m in methods
+            ]
+        )
+        # per lane and slot: expert slots first (ERB), EQB on the expert slots of erb+eqb lanes
+        self.expert_slot_grid = np.arange(c.batch_size) < self.n_expert[:, None]
+        self.expert_slot = self.expert_slot_grid.ravel()
+        lane_eqb = np.array([m == "erb+eqb" for m in methods])
+        self.eqb_slot = (
+            (self.expert_slot_grid & lane_eqb[:, None]).ravel() if lane_eqb.any() else None
+        )
         # the policy steps at every slot's state, or, if not ``policy_on_expert_states``, at
         # the learner slots only; each slot's lane sets its eta_pi
         self.slot_weight = (~self.expert_slot | c.policy_on_expert_states).astype(np.float64)
@@ -148,7 +166,7 @@ class LaneLearner:
     # ---- one iteration -------------------------------------------------------------------
 
     def iteration(self) -> None:
-        if self.method != "bc":
+        if not self.is_bc:
             self.reward_update(*self.collect())
         self.sac_updates()
 
@@ -216,14 +234,12 @@ class LaneLearner:
         size = slots.size
         batch = np.take(self.replay.data.reshape(-1, 4), slots.ravel(), axis=0)
         state = batch[:, Replay.STATE]
-        if self.method == "bc":
+        if self.is_bc:
             rows, inverse = t.distinct(state)
         else:
             rows, inverse = t.distinct(np.concatenate([state, batch[:, Replay.NEXT]]))
-        pi, logp = updates.softmax_from_weights(
-            np.take(t.weights, rows, axis=0), np.take(t.logits, rows, axis=0)
-        )
-        if self.method != "bc":
+        pi, logp = updates.softmax_parts(np.take(t.logits, rows, axis=0))
+        if not self.is_bc:
             self.critic_step(batch, u_next, pi, logp, inverse[size:])
         self.policy_step(rows, inverse[:size], pi, logp)
         return batch
@@ -234,9 +250,9 @@ class LaneLearner:
         the others uniformly from that lane's learner transitions (with replacement)."""
         n_demo = self.replay.n_expert
         learner = (self.replay.size - n_demo)[:, None]
-        scale = np.where(self.expert_slot_row, n_demo, learner).astype(np.float64)
+        scale = np.where(self.expert_slot_grid, n_demo, learner).astype(np.float64)
         lane_start = (np.arange(self.n_lanes) * self.replay.capacity)[:, None]
-        return scale, lane_start + np.where(self.expert_slot_row, 0, n_demo)
+        return scale, lane_start + np.where(self.expert_slot_grid, 0, n_demo)
 
     def policy_step(self, rows: np.ndarray, inverse: np.ndarray, pi, logp) -> None:
         """Eq. 13 (or the BC step) at the batch's states. ``rows`` are the batch's distinct
@@ -253,12 +269,12 @@ class LaneLearner:
         lr[inverse] = self.slot_lr
         stepped = np.flatnonzero(weight)
         pi, logp, changed = pi[stepped], logp[stepped], rows[stepped]
-        if self.method == "bc":
+        if self.is_bc:
             gradient = updates.bc_gradient(pi, LEFTMOST)
         else:
             gradient = updates.policy_gradient_at(pi, logp, np.take(t.q, changed, axis=0), c.alpha)
         step = (lr[stepped] * weight[stepped])[:, None] * gradient
-        t.set_logits(changed, np.take(t.logits, changed, axis=0) + step)
+        t.logits[changed] = np.take(t.logits, changed, axis=0) + step  # rows are distinct
 
     def critic_step(self, batch: np.ndarray, u_next: np.ndarray, pi, logp, inverse) -> None:
         """Eq. 9/11 on a batch (rows of replay data), with the SAC target (Eq. 8) or, on the
@@ -276,8 +292,8 @@ class LaneLearner:
         logp_sampled = logp_flat[inverse * n_actions + sampled]
         q_flat = t.q.reshape(-1)
         sa = state * n_actions + action
-        eqb = self.method == "erb+eqb"
-        use_eqb = self.expert_slot & (done == 0) if eqb else None
+        eqb = self.eqb_slot is not None
+        use_eqb = self.eqb_slot & (done == 0) if eqb else None
         logp_expert = None
         if eqb and c.eqb_entropy == "kept":
             logp_expert = logp_flat[inverse * n_actions + LEFTMOST]
@@ -307,7 +323,7 @@ class LaneLearner:
         Monte-Carlo mean over ``eval_episodes`` episodes.
         """
         if not self.mdp.parent_action:
-            weights = self.tables.weights[self.expert_state]
+            weights = np.exp(self.tables.logits[self.expert_state])
             pi_left = weights[..., LEFTMOST] / updates.row_sum(weights)
             p = (1 - self.mdp.shaky) * pi_left + self.mdp.shaky / self.mdp.n_actions
             return np.cumprod(p, axis=1).sum(axis=1), np.zeros(self.n_lanes)

@@ -1,14 +1,15 @@
-"""The toy figures: the tree grid laid out like the paper's Figure 3, and shaky hands."""
+"""The toy figures: the tree grid laid out like the paper's Figure 3, and shaky hands.
+
+Figures are built with ``matplotlib.figure.Figure``, not pyplot, so importing this module never
+changes the backend of a notebook that also plots on its own.
+"""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from toytree.experiments import SHAKY_METHODS, TREE_METHODS, Curves  # noqa: E402
+from toytree.experiments import SHAKY_METHODS, TREE_METHODS, Curves
 
 COLORS = {"maxentirl": "tab:blue", "erb": "tab:orange", "erb+eqb": "tab:green", "bc": "tab:red"}
 LABELS = {"maxentirl": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB", "bc": "BC"}
@@ -24,14 +25,8 @@ def band(ax, curves: np.ndarray, method: str) -> None:
 
 def tree_figure(curves: Curves, branchings, policy_lrs, expert: float, path: str) -> None:
     """Rows: branching factors; columns: eta_pi; one line per method."""
-    fig, axes = plt.subplots(
-        len(branchings),
-        len(policy_lrs),
-        figsize=(4 * len(policy_lrs), 3.2 * len(branchings)),
-        sharex=True,
-        sharey=True,
-        squeeze=False,
-    )
+    fig = Figure(figsize=(4 * len(policy_lrs), 3.2 * len(branchings)))
+    axes = fig.subplots(len(branchings), len(policy_lrs), sharex=True, sharey=True, squeeze=False)
     for row, b in enumerate(branchings):
         for col, lr in enumerate(policy_lrs):
             ax = axes[row, col]
@@ -54,7 +49,8 @@ def tree_figure(curves: Curves, branchings, policy_lrs, expert: float, path: str
 
 def shaky_figure(curves: Curves, shaky: float, policy_lr: float, expert: float, path: str):
     """Shaky hands with the parent action: BC against the dynamics-aware methods."""
-    fig, ax = plt.subplots(figsize=(5, 3.5))
+    fig = Figure(figsize=(5, 3.5))
+    ax = fig.subplots()
     for method in SHAKY_METHODS:
         band(ax, curves.select(experiment="shaky", method=method), method)
     ax.axhline(expert, color="gray", ls="--", lw=1, label="expert (clean)")
@@ -66,6 +62,5 @@ def shaky_figure(curves: Curves, shaky: float, policy_lr: float, expert: float, 
     save(fig, path)
 
 
-def save(fig, path: str) -> None:
+def save(fig: Figure, path: str) -> None:
     fig.savefig(path, dpi=110)
-    plt.close(fig)

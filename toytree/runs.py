@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from toytree.config import ToyConfig, check_method
+from toytree.config import ToyConfig
 from toytree.learner import LaneLearner, make_tree
 from toytree.updates import softmax_parts
 
@@ -57,18 +57,18 @@ class TrainResult:
 
 def train_lanes(
     config: ToyConfig,
-    method: str,
+    method: str | Sequence[str],
     seeds: Iterable[int],
     policy_lrs: Sequence[float] | None = None,
     snapshot_iterations: Iterable[int] = (),
     on_iteration: Callable[[], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[dict[int, Snapshot]]]:
-    """Train one learner per seed (and per entry of ``policy_lrs``, if given) side by side.
+    """Train one learner per entry of ``seeds`` side by side; ``method`` and ``policy_lrs``
+    may give each its own method and eta_pi.
 
     Returns (returns, standard errors), both (lanes, iterations + 1), and per lane the
     snapshots taken at ``snapshot_iterations``.
     """
-    check_method(method)
     seeds = np.asarray(list(seeds), dtype=np.int64)
     learner = LaneLearner(config, method, seeds, policy_lrs)
     wanted = set(snapshot_iterations)
@@ -80,7 +80,7 @@ def train_lanes(
             learner.iteration()
         returns[:, i], errors[:, i] = learner.true_return()
         if not np.isfinite(returns[:, i]).all():
-            raise TrainingDiverged(f"{method} training produced NaN at iteration {i}")
+            raise TrainingDiverged(f"training produced NaN at iteration {i}")
         if i in wanted:
             for lane, taken in enumerate(snapshots):
                 taken[i] = take_snapshot(learner, lane, i)
@@ -88,7 +88,7 @@ def train_lanes(
             on_iteration()
     t = learner.tables
     if not all(np.isfinite(getattr(t, name)[: t.n_rows]).all() for name in t.NAMES):
-        raise TrainingDiverged(f"{method} training produced non-finite table values")
+        raise TrainingDiverged("training produced non-finite table values")
     return returns, errors, snapshots
 
 

@@ -18,7 +18,7 @@ class Tables:
     """Q, r and v_pi rows for the visited (lane, node) pairs of ``n_lanes`` learners; the
     policy starts uniform (all logits 0)."""
 
-    NAMES = ("q", "reward", "logits", "weights")
+    NAMES = ("q", "reward", "logits")
 
     def __init__(
         self,
@@ -34,9 +34,7 @@ class Tables:
             )
         self.n_internal = n_internal
         self.n_actions = n_actions
-        # ``weights`` caches exp(logits): sampling and the policy gradient read it, so the
-        # exponential is computed once per update of a row instead of once per read
-        self.init = {"q": init_q, "reward": init_reward, "logits": 0.0, "weights": 1.0}
+        self.init = {"q": init_q, "reward": init_reward, "logits": 0.0}
         self.index = np.zeros(n_lanes * n_internal, dtype=np.int32)
         self.lane_base = np.arange(n_lanes, dtype=np.int64) * n_internal
         self.n_rows = 1
@@ -62,11 +60,6 @@ class Tables:
             rows = self.index[keys]
         return rows
 
-    def set_logits(self, rows: np.ndarray, logits: np.ndarray) -> None:
-        """New logits for distinct ``rows``, and their cached exponentials."""
-        self.logits[rows] = logits
-        self.weights[rows] = np.exp(logits)
-
     def distinct(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The distinct values of ``rows`` (in order of last appearance) and, for each entry,
         the position of its value among them: like ``np.unique(..., return_inverse=True)`` but
@@ -87,7 +80,7 @@ class Tables:
     def _grow(self, n_rows: int) -> None:
         capacity = len(self.q)
         if n_rows > capacity:
-            capacity = max(n_rows, 2 * capacity)
+            capacity = max(n_rows, capacity + capacity // 4)  # 25% slack at most
             for name in self.NAMES:
                 table = getattr(self, name)
                 wider = np.full((capacity, self.n_actions), self.init[name])
@@ -107,7 +100,7 @@ class Replay:
 
     def __init__(self, expert: np.ndarray, capacity: int) -> None:
         n_lanes, self.n_expert, _ = expert.shape
-        self.data = np.zeros((n_lanes, max(capacity, 2 * self.n_expert), 4), dtype=np.int64)
+        self.data = np.zeros((n_lanes, max(capacity, 2 * self.n_expert), 4), dtype=np.int32)
         self.data[:, : self.n_expert] = expert
         self.size = np.full(n_lanes, self.n_expert, dtype=np.int64)
 
@@ -120,7 +113,7 @@ class Replay:
         counts = valid.sum(axis=1)
         needed = int((self.size + counts).max())
         if needed > self.capacity:
-            wider = np.zeros((len(self.data), max(needed, 2 * self.capacity), 4), dtype=np.int64)
+            wider = np.zeros((len(self.data), max(needed, 2 * self.capacity), 4), dtype=np.int32)
             wider[:, : self.capacity] = self.data
             self.data = wider
         start = int(self.size[0])

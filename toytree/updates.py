@@ -27,30 +27,17 @@ def row_sum(x: np.ndarray) -> np.ndarray:
 
 def softmax_parts(logits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """pi(.|s) and log pi(.|s) of the softmax policy with logits v_pi (Section 6)."""
-    return softmax_from_weights(np.exp(logits), logits)
-
-
-def softmax_from_weights(weights: np.ndarray, logits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """pi and log pi from the logits and their exponentials ``weights`` = exp(v_pi)."""
+    weights = np.exp(logits)
     total = row_sum(weights)[..., None]
     return weights / total, logits - np.log(total)
 
 
-def sample_actions(weights: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """a ~ pi(.|s) proportional to ``weights`` = exp(v_pi), by inverting the CDF at uniforms
-    ``u`` (one per row, shape: weights minus the last axis). Returns the actions and the
-    normaliser sum exp(v_pi)."""
-    cdf = np.cumsum(weights, axis=-1)
-    total = cdf[..., -1]
+def sample_actions(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """a ~ softmax(logits) by inverting the CDF at uniforms ``u`` (one per row of ``logits``,
+    shape: logits minus the last axis)."""
+    cdf = np.cumsum(np.exp(logits), axis=-1)
     # the first action whose cumulative weight reaches u * total (the last one always does)
-    return np.argmin(cdf < (u * total)[..., None], axis=-1), total
-
-
-def pick(values: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """values[..., actions] elementwise: the entry of each row at its own action."""
-    n_actions = values.shape[-1]
-    flat = np.arange(actions.size).reshape(actions.shape) * n_actions + actions
-    return np.ascontiguousarray(values).reshape(-1)[flat]
+    return np.argmin(cdf < (u * cdf[..., -1])[..., None], axis=-1)
 
 
 def policy_objective(logits: np.ndarray, q: np.ndarray, alpha: float) -> np.ndarray:
