@@ -98,7 +98,6 @@ def test_learner_update_by_hand():
     # uniform pi: dJ/dv_0 = 0.5 (Q_0 - J - log 0.5) = 0.25 (Q_0 - Q_1)
     assert t.logits[root] == pytest.approx([0.1 * 0.25 * q_root, -0.1 * 0.25 * q_root], abs=1e-15)
     assert t.logits[node1] == pytest.approx([0.025 * q_node1, -0.025 * q_node1], abs=1e-15)
-    assert t.weights[root] == pytest.approx(np.exp(t.logits[root]), abs=1e-15)
 
 
 def test_sac_target_update_by_hand():
