@@ -25,8 +25,8 @@ def loop_sac_update(
 ) -> tuple[np.ndarray, np.ndarray]:
     """New (Q, logits) after one update on ``batch`` (rows: state, action, next state, done).
 
-    Eq. 8-11 per transition with targets from the tables before the update (a batch), then
-    Eq. 12-13 per transition with the gradient of E_{a~pi}[Q - alpha log pi] by autograd.
+    Eq. 11-13 per transition with targets from the tables before the update (a batch), then
+    Eq. 14-15 per transition with the gradient of E_{a~pi}[Q - alpha log pi] by autograd.
     ``u_next`` are the uniforms that pick a~' ~ pi(.|s') by inverting the CDF, as the
     vectorised learner does; ``lane_lr`` is each transition's eta_pi.
     """
@@ -43,21 +43,21 @@ def loop_sac_update(
             cdf = torch.cumsum(logp_next.exp(), dim=0)
             cdf[-1] = float("inf")
             a_next = int(torch.nonzero(cdf >= u_next[k])[0])
-            if use_eqb[k]:  # Eq. 10
+            if use_eqb[k]:  # Eq. 13
                 value = alpha_expert * torch.logaddexp(
                     q_t[s_next, 0] / alpha_expert, q_t[s_next, a_next] / alpha_expert
                 )
-            else:  # Eq. 8
+            else:  # Eq. 11
                 value = q_t[s_next, a_next] - alpha * logp_next[a_next]
             target = r_t[s, a] + gamma * (1 - done) * value
-            dq[s, a] += q_lr * (target - q_t[s, a])  # Eq. 9/11
+            dq[s, a] += q_lr * (target - q_t[s, a])  # Eq. 12
     q_t = q_t + dq
     dv = torch.zeros_like(v_t)
     for k in range(len(batch)):
         s = int(batch[k, 0])
         v = v_t[s].clone().requires_grad_(True)
         logp = torch.log_softmax(v, dim=0)
-        objective = (logp.exp() * (q_t[s] - alpha * logp)).sum()  # Eq. 12
+        objective = (logp.exp() * (q_t[s] - alpha * logp)).sum()  # Eq. 14
         objective.backward()
-        dv[s] += float(lane_lr[k]) * v.grad  # Eq. 13
+        dv[s] += float(lane_lr[k]) * v.grad  # Eq. 15
     return q_t.numpy(), (v_t + dv).numpy()

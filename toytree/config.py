@@ -22,7 +22,7 @@ PARENT_RETURNS = ("deepest", "final")
 
 @dataclass(frozen=True)
 class ToyConfig:
-    """The toy tree experiment (Section 6, Eq. 8-14; shaky hands, Section 4.1)."""
+    """The toy tree experiment (Section 6, Eq. 11-16; shaky hands, Section 4.1)."""
 
     # ---- the tree (Section 6) ----
     branching: int = 10
@@ -46,11 +46,11 @@ class ToyConfig:
 
     # ---- the paper's learning rates (Section 6) ----
     q_lr: float = 0.01
-    """eta_Q of Eq. 11 (paper: 0.01)."""
+    """eta_Q of Eq. 12 (paper: 0.01)."""
     reward_lr: float = 0.01
-    """eta_r of Eq. 14 (paper: 0.01)."""
+    """eta_r of Eq. 16 (paper: 0.01)."""
     policy_lr: float = 1e-3
-    """eta_pi of Eq. 13, the optimisation-difficulty knob (paper: 1e-2, 1e-3, 1e-4)."""
+    """eta_pi of Eq. 15, the optimisation-difficulty knob (paper: 1e-2, 1e-3, 1e-4)."""
     gamma: float | None = None
     """Discount. ``None``: 1 without the parent action (the paper's toy, Section 6), and
     1 - 1/horizon with it. Open for the parent action: going up and down makes cycles, and with
@@ -61,7 +61,7 @@ class ToyConfig:
     alpha: float = 1.0
     """Entropy weight in the SAC target and the policy objective (paper: 1)."""
     alpha_expert: float = 1.0
-    """Entropy weight inside V_EQB (Eq. 6); the toy's Eq. 10 uses 1, as does Appendix C."""
+    """Entropy weight inside V_EQB (Eq. 6); the toy's Eq. 13 uses 1, as does Appendix B."""
 
     # ---- the loop (open: the paper names n but gives no values) ----
     iterations: int = 1000
@@ -75,7 +75,8 @@ class ToyConfig:
     smallest round n for which, at the paper's easiest setting eta_pi = 1e-2, the policy follows
     the soft-greedy policy of its Q (KL(pi || softmax Q) about 0.001 at the expert states from
     iteration 100 on), as Section 6 says it does there; with n = 1 that KL is 0.1 and the
-    paper's eta_pi grid shifts a decade towards the slow regime. Time grows linearly in n."""
+    paper's eta_pi grid shifts a decade towards the slow regime. Time grows linearly in n: one
+    5-seed curve takes about 3 s here (0.6 s with n = 1)."""
     batch_size: int = 100
     """Open. Transitions per SAC update; 100 is f-IRL's and Spinning Up's SAC batch."""
     rollouts: int = 10
@@ -96,31 +97,31 @@ class ToyConfig:
 
     # ---- choices that decide the outcome (open) ----
     reward_weighting: str = "per_trajectory"
-    """Open. Eq. 14 as Algorithm 1's gradient E_{B_E}[grad r] - E_{B_L}[grad r], with each side
+    """Open. Eq. 16 as Algorithm 1's gradient E_{B_E}[grad r] - E_{B_L}[grad r], with each side
     averaged over its trajectories: an expert pair gains eta_r per demonstration, a learner pair
-    loses eta_r times its visits per rollout. It is Eq. 14 literally when one learner rollout is
+    loses eta_r times its visits per rollout. It is Eq. 16 literally when one learner rollout is
     compared with one demonstration, and it stays balanced with many rollouts. Alternatives:
-    ``indicator`` (Eq. 14 on the sets of pairs: +eta_r if expert, -eta_r if visited by the learner,
+    ``indicator`` (Eq. 16 on the sets of pairs: +eta_r if expert, -eta_r if visited by the learner,
     so both when both) and ``count`` (every visit counts eta_r: with many rollouts the learner
     side dominates)."""
     policy_on_expert_states: bool = True
     """Open. Update the policy at the expert states of an ERB batch too: Algorithm 1 updates the
     critic and the actor on the whole mixed batch B_P = B_E u B_P."""
     step_normalisation: str = "sum"
-    """Open. How the per-transition steps of Eq. 11 and Eq. 13 combine in a batch: ``sum`` applies
+    """Open. How the per-transition steps of Eq. 12 and Eq. 15 combine in a batch: ``sum`` applies
     each sampled transition's update as written (a state sampled k times gets k steps),
     ``distinct`` gives each distinct (s, a) (Q) or s (policy) one step with the mean target or
-    gradient, ``mean`` divides every step by the batch size (autograd on a mean loss). Eq. 11
-    and 13 are written per transition, hence ``sum``."""
+    gradient, ``mean`` divides every step by the batch size (autograd on a mean loss). Eq. 12
+    and 15 are written per transition, hence ``sum``."""
     eqb_entropy: str = "dropped"
-    """Open. ``dropped``: V_EQB of Eq. 6/10 as the paper uses it; ``kept``: the appendix closed
-    form before the -alpha log pi terms are removed."""
+    """Open. ``dropped``: V_EQB of Eq. 6 (the toy's Eq. 13) as the paper uses it; ``kept``: the
+    appendix closed form before the -alpha log pi terms are removed (Eq. 22)."""
 
     # ---- evaluation ----
     eval_episodes: int = 100
     """Open. Monte-Carlo episodes per evaluation where the return is not exact (with the parent
-    action); elsewhere the expected return is exact: sum over path levels of the product of
-    the (shaky) leftmost-action probabilities."""
+    action; its standard error is ``TrainResult.return_se``); elsewhere the expected return is
+    exact: the sum over path levels of the product of the (shaky) leftmost-action probabilities."""
 
     # ---- the figure grid of ``python -m toytree figures`` ----
     grid_branchings: tuple[int, ...] = (10, 15)

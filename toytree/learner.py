@@ -2,12 +2,12 @@
 
 One iteration follows Algorithm 1: collect ``rollouts`` learner episodes with the current policy
 (they become the learner pairs of the reward update and join the replay buffer), one reward
-update (Eq. 14), then ``sac_updates`` SAC updates, each a critic step (Eq. 8-11) and a policy
-step (Eq. 12-13) on one batch. Methods differ only in the batch and the target:
+update (Eq. 16), then ``sac_updates`` SAC updates, each a critic step (Eq. 11-13) and a policy
+step (Eq. 14-15) on one batch. Methods differ only in the batch and the target:
 
-- ``maxentirl``: batches of learner transitions only, SAC targets (Eq. 8);
+- ``maxentirl``: batches of learner transitions only, SAC targets (Eq. 11);
 - ``erb``: ERB batches (``recipes.erb_split``: ``expert_fraction`` of expert transitions);
-- ``erb+eqb``: ERB batches, and the EQB target (Eq. 10) on their expert transitions;
+- ``erb+eqb``: ERB batches, and the EQB target (Eq. 13) on their expert transitions;
 - ``bc``: no reward and no critic; the policy climbs log pi(a_E|s_E) on batches of expert pairs.
 
 Every lane is an independent learner with its own seed (and possibly its own eta_pi); all lanes
@@ -188,7 +188,7 @@ class LaneLearner:
         return state, ep.action, ep.valid
 
     def reward_update(self, rows: np.ndarray, actions: np.ndarray, valid: np.ndarray) -> None:
-        """Eq. 14 on the demonstration's pairs and this iteration's learner pairs, weighted as
+        """Eq. 16 on the demonstration's pairs and this iteration's learner pairs, weighted as
         ``ToyConfig.reward_weighting`` says."""
         c = self.config
         n_actions = self.mdp.n_actions
@@ -215,13 +215,13 @@ class LaneLearner:
         return index, steps
 
     def sac_updates(self) -> None:
-        """``sac_updates`` updates on fresh batches: a critic step (Eq. 9/11) then a policy step
-        (Eq. 13), or for ``bc`` a behaviour-cloning step.
+        """``sac_updates`` updates on fresh batches: a critic step (Eq. 12) then a policy step
+        (Eq. 15), or for ``bc`` a behaviour-cloning step.
 
         The policy is evaluated once per distinct state of a batch (its states and next states):
         a batch repeats states often (every expert state about batch/12 times in ERB), and
         the policy's step at a state depends on that state only, so a state drawn k times gets
-        k times its step, exactly the sum of the per-transition steps of Eq. 13."""
+        k times its step, exactly the sum of the per-transition steps of Eq. 15."""
         u = self.update_u.next()
         scale, offset = self.slot_sampling()
         for j in range(self.config.sac_updates):
@@ -255,7 +255,7 @@ class LaneLearner:
         return scale, lane_start + np.where(self.expert_slot_grid, 0, n_demo)
 
     def policy_step(self, rows: np.ndarray, inverse: np.ndarray, pi, logp) -> None:
-        """Eq. 13 (or the BC step) at the batch's states. ``rows`` are the batch's distinct
+        """Eq. 15 (or the BC step) at the batch's states. ``rows`` are the batch's distinct
         table rows with their policy ``pi`` and ``log pi``; ``inverse[k]`` is the position in
         ``rows`` of slot k's state."""
         c = self.config
@@ -277,8 +277,8 @@ class LaneLearner:
         t.logits[changed] = np.take(t.logits, changed, axis=0) + step  # rows are distinct
 
     def critic_step(self, batch: np.ndarray, u_next: np.ndarray, pi, logp, inverse) -> None:
-        """Eq. 9/11 on a batch (rows of replay data), with the SAC target (Eq. 8) or, on the
-        expert transitions of ``erb+eqb``, the EQB target (Eq. 10). ``pi``, ``logp`` are the
+        """Eq. 12 on a batch (rows of replay data), with the SAC target (Eq. 11) or, on the
+        expert transitions of ``erb+eqb``, the EQB target (Eq. 13). ``pi``, ``logp`` are the
         policy at the batch's distinct rows and ``inverse[k]`` the position of slot k's next
         state among them."""
         c = self.config

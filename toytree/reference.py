@@ -1,7 +1,7 @@
 """Soft value iteration: the exact soft-optimal values of a tree for a given reward table.
 
 It is the reference the learner is checked against: with the reward held fixed, SAC's
-policy evaluation and improvement (Eq. 8-13) converge to these Q values and this policy,
+policy evaluation and improvement (Eq. 11-15) converge to these Q values and this policy,
 pi*(a|s) = exp((Q*(s, a) - V*(s)) / alpha) (Section 3).
 """
 

@@ -1,11 +1,14 @@
-"""The tabular learner's updates, Section 6 (Eq. 8-14), as pure numpy functions.
+"""The tabular learner's updates, Section 6 (Eq. 11-16), as pure numpy functions.
 
-The critic targets themselves (SAC's y, Eq. 8, and EQB's y_E, Eq. 10) come from
+Equation numbers are those of the paper's LaTeX source as it compiles, as in
+``toytree/recipes.py`` and ``book/equations.md``: the toy's (11)-(16) are the issue's Eq. 10-14.
+
+The critic targets themselves (SAC's y, Eq. 11, and EQB's y_E, Eq. 13) come from
 ``toytree.recipes``; this module adds the tabular steps around them. Arrays carry the actions
 on their last axis; leading axes (lanes, batch) broadcast.
 
 Softmax logits are exponentiated without the usual max-shift, because that shift costs a
-reduction per call and is not needed here: every update of the logits (Eq. 13, and the BC
+reduction per call and is not needed here: every update of the logits (Eq. 15, and the BC
 gradient) sums to zero over actions, so each state's logits keep their initial sum and stay
 within a few tens of units of it in any run that does not diverge. A run that does diverge
 produces inf/NaN, which training reports as an error.
@@ -41,13 +44,13 @@ def sample_actions(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def policy_objective(logits: np.ndarray, q: np.ndarray, alpha: float) -> np.ndarray:
-    """Eq. 12:  J(s) = E_{a ~ pi(.|s)}[Q(s, a) - alpha log pi(a|s)]  (the soft value of pi)."""
+    """Eq. 14:  J(s) = E_{a ~ pi(.|s)}[Q(s, a) - alpha log pi(a|s)]  (the soft value of pi)."""
     pi, logp = softmax_parts(logits)
     return row_sum(pi * (q - alpha * logp))
 
 
 def policy_gradient(logits: np.ndarray, q: np.ndarray, alpha: float) -> np.ndarray:
-    """Exact gradient of Eq. 12 with respect to the logits v_pi, as used by Eq. 13:
+    """Exact gradient of Eq. 14 with respect to the logits v_pi, as used by Eq. 15:
 
         dJ/dv_j = pi_j (Q_j - alpha log pi_j - J),
 
@@ -82,12 +85,12 @@ def critic_targets(
     alpha: float,
     alpha_expert: float,
 ) -> np.ndarray:
-    """Critic targets for a batch: Eq. 8 (SAC), and Eq. 10 (EQB) where ``use_eqb``.
+    """Critic targets for a batch: Eq. 11 (SAC), and Eq. 13 (EQB) where ``use_eqb``.
 
     ``q_sampled`` and ``logp_sampled`` are Q(s', a~') and log pi(a~'|s') at a~' ~ pi(.|s');
     ``q_expert`` is Q(s', a'_E). ``use_eqb`` None means plain SAC targets everywhere.
     ``logp_expert`` (log pi(a'_E|s')) given means EQB keeps the appendix's entropy terms;
-    None means Eq. 10 as the paper uses it.
+    None means Eq. 13 as the paper uses it.
     """
     if use_eqb is None:
         return recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha)
@@ -106,11 +109,11 @@ def critic_targets(
 
 
 def td_step(q_sa: np.ndarray, target: np.ndarray, q_lr: float) -> np.ndarray:
-    """Eq. 9 / 11, the step of the tabular critic: eta_Q (y - Q(s, a)) (added to Q(s, a))."""
+    """Eq. 12, the step of the tabular critic: eta_Q (y - Q(s, a)) (added to Q(s, a))."""
     return q_lr * (target - q_sa)
 
 
 def reward_step(expert_weight: float, learner_weight: float, reward_lr: float) -> float:
-    """Eq. 14: r(s, a) += eta_r (w_E(s, a) - w_L(s, a)), raising r on expert pairs and lowering
+    """Eq. 16: r(s, a) += eta_r (w_E(s, a) - w_L(s, a)), raising r on expert pairs and lowering
     it on learner pairs; the weights w are chosen by ``ToyConfig.reward_weighting``."""
     return reward_lr * (expert_weight - learner_weight)
