@@ -41,6 +41,15 @@ def train_expert(config: ExpertConfig) -> RunDir:
     torch.set_num_threads(1)
     learner = Learner(config)  # checks the env before the run folder is touched
     run = RunDir(config.out, config, kind="expert", mutable=ExpertConfig.MUTABLE)
+    actor_file = run.path / "actor.pt"
+    if actor_file.exists() and not run.checkpoint.exists():
+        # A shipped expert keeps its actor and curve but not its (large) checkpoint: never
+        # start such a folder again from scratch, which would overwrite both.
+        steps = torch.load(actor_file, weights_only=False, map_location="cpu")["total_steps"]
+        if steps >= config.steps:
+            return run
+        raise UserError(f"{run.path} holds an expert trained for {steps} steps without its "
+                        f"checkpoint.pt, so it cannot be resumed; use another --out")
     state = run.load()
     elapsed, last_checkpoint, best_return = 0.0, 0, -np.inf
     if state is not None:

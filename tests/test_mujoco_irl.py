@@ -20,6 +20,7 @@ from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
 from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
 from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl
+from mujoco_exp.runs import UserError
 
 ENV = "InvertedPendulum-v5"
 TIMING = {"sac_s", "iteration_s"}
@@ -159,3 +160,17 @@ def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
     latest = torch.load(out / "actor.pt", weights_only=False)
     assert best["total_steps"] == int(best_row["step"])
     assert latest["total_steps"] == 300
+
+
+def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
+    """A folder with actor.pt but no checkpoint (a shipped expert) is finished or refused."""
+    config = ExpertConfig(env="InvertedPendulum-v5", steps=150, random_steps=100, hidden=16,
+                          eval_every=150, eval_episodes=1, out=str(tmp_path / "e"))
+    train_expert(config)
+    (tmp_path / "e" / "checkpoint.pt").unlink()
+    curve = (tmp_path / "e" / "metrics.csv").read_text()
+    train_expert(config)  # finished: returns without touching anything
+    assert (tmp_path / "e" / "metrics.csv").read_text() == curve
+    with pytest.raises(UserError, match="cannot be resumed"):
+        train_expert(dataclasses.replace(config, steps=300))
+    assert (tmp_path / "e" / "metrics.csv").read_text() == curve
