@@ -30,6 +30,7 @@ from toytree import (
     learning_curves,
     recipes,
 )
+from toytree.plots import band
 
 SMOKE_ENV = "COURSE_SMOKE"
 
@@ -243,24 +244,12 @@ def curves_summary(
     )
 
 
-# The colours of toytree.plots, whose import is avoided here: it selects matplotlib's Agg backend,
-# which would stop a student's own plt.show() in a notebook from displaying anything.
-METHOD_COLOURS = {
-    "maxentirl": "tab:blue",
-    "erb": "tab:orange",
-    "erb+eqb": "tab:green",
-    "bc": "tab:red",
-}
-
-
 def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, title: str) -> None:
     """Mean true return per iteration with a band of one standard deviation over seeds, one line
-    per method, and the expert's return dashed: the layout of the paper's toy figures."""
+    per method (``toytree.plots.band``, as in the package's figures), and the expert's return
+    dashed: the layout of the paper's toy figures."""
     for method, curve_set in curve_sets.items():
-        mean, std = curve_set.mean(axis=0), curve_set.std(axis=0)
-        x = np.arange(len(mean))
-        ax.plot(x, mean, label=method, color=METHOD_COLOURS.get(method))
-        ax.fill_between(x, mean - std, mean + std, alpha=0.25, color=METHOD_COLOURS.get(method))
+        band(ax, curve_set, method)
     ax.axhline(expert, color="grey", linestyle="--", linewidth=1, label="expert")
     ax.set_xlabel("iteration")
     ax.set_ylabel("true return")
