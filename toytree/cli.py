@@ -8,7 +8,11 @@ outputs are staged in a temporary folder and moved into place only when everythi
 from __future__ import annotations
 
 import argparse
+import ast
+import functools
+import inspect
 import os
+import re
 import sys
 import tempfile
 import types
@@ -33,16 +37,27 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def add_config_options(parser: argparse.ArgumentParser, skip: tuple[str, ...] = ()) -> None:
+@functools.cache
+def field_help() -> dict[str, str]:
+    """The first sentence of each ToyConfig field's docstring, read from the source."""
+    tree = ast.parse(inspect.getsource(ToyConfig))
+    body = tree.body[0].body
+    found = {}
+    for field_node, doc in zip(body, body[1:], strict=False):
+        if isinstance(field_node, ast.AnnAssign) and isinstance(doc, ast.Expr):
+            text = re.sub(r"^Open\.\s*", "(open) ", " ".join(str(doc.value.value).split()))
+            found[field_node.target.id] = re.split(r"(?<!Eq)\.\s+(?=[A-Z(`])", text)[0]
+    return found
+
+
+def add_config_options(parser: argparse.ArgumentParser) -> None:
     """One option per ToyConfig field; only the options given end up in the namespace."""
-    group = parser.add_argument_group("ToyConfig fields (see toytree/config.py)")
+    group = parser.add_argument_group("ToyConfig fields (documented in toytree/config.py)")
     for f in fields(ToyConfig):
-        if f.name in skip:
-            continue
         flag = "--" + f.name.replace("_", "-")
         hint = typing.get_type_hints(ToyConfig)[f.name]
         default = f.default if f.default is not MISSING else None
-        help_text = f"(default {default})"
+        help_text = f"{field_help().get(f.name, '')} (default {default})".replace("%", "%%")
         if hint is bool:
             group.add_argument(
                 flag,
