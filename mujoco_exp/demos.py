@@ -128,8 +128,9 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
     return {k: v[keep] for k, v in data.items()}
 
 
-def expert_return(path: str) -> float | None:
-    """The deterministic expert return recorded beside a demo file (None when absent)."""
+def expert_return(path: str | Path) -> float | None:
+    """The deterministic expert return in a demo file's metadata (``NAME.json`` beside
+    ``NAME.npz``; either path may be given). None when absent."""
     meta = Path(path).with_suffix(".json")
     try:
         return float(json.loads(meta.read_text())["expert_det_return_mean"])

@@ -14,6 +14,7 @@ SAC, its replay buffer, r(s) and the discriminator persist across iterations.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -30,7 +31,7 @@ from mujoco_exp.objectives import (
     maxentirl_loss,
     train_discriminator,
 )
-from mujoco_exp.runs import RunDir, UserError, check_finite
+from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
 from mujoco_exp.sac import UpdateInfo
 from toytree.recipes import erb_batch
 
@@ -182,6 +183,11 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     torch.set_num_threads(1)
     irl = IRLRun(config)  # checks env and demos before the run folder is touched
     run = RunDir(config.out, config, kind="irl", mutable=("iterations",))
+    # The run keeps its expert's metadata, so a report needs no path to the demo file (the
+    # config's path is relative to wherever the run was started).
+    meta = Path(config.demos).with_suffix(".json")
+    if meta.is_file() and not (run.path / "demos.json").exists():
+        atomic_write_bytes(run.path / "demos.json", meta.read_bytes())
     state = run.load()
     if state is not None:
         irl.load_state_dict(state["irl"])

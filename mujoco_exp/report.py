@@ -66,20 +66,25 @@ def load_groups(paths: list[str], expert_override: float | None = None) -> list[
             rows = list(csv.DictReader(f))
         if rows:
             found.setdefault((config["env"], method_name(config)), []).append(
-                (config["seed"], config, rows))
+                (config["seed"], config, rows, run))
     groups = []
     order = {"none": 0, "erb": 1, "erb+eqb": 2}
     for (env, method), members in sorted(found.items(), key=lambda kv: (
             kv[0][0], kv[0][1].split("/")[0], order[kv[1][0][1]["bootstrap"]], kv[0][1])):
-        expert = expert_override if expert_override is not None else expert_return(
-            members[0][1]["demos"])
+        # Runs carry a copy of their demos' metadata; older ones only the demos path.
+        first_run, first_config = members[0][3], members[0][1]
+        expert = expert_override
+        if expert is None:
+            expert = expert_return(first_run / "demos.json")
+        if expert is None:
+            expert = expert_return(first_config["demos"])
         if expert is None:
             raise UserError(f"no expert return for {env}: pass --expert-return")
-        n = min(len(rows) for _, _, rows in members)
+        n = min(len(rows) for _, _, rows, _ in members)
         curves = {k: np.array([[float(r[f"{k}_return_mean"]) for r in rows[:n]]
-                               for _, _, rows in members]) for k in ("det", "stoch")}
+                               for _, _, rows, _ in members]) for k in ("det", "stoch")}
         groups.append(Group(env, method, members[0][1]["bootstrap"],
-                            [s for s, _, _ in members], curves["det"], curves["stoch"], expert))
+                            [s for s, _, _, _ in members], curves["det"], curves["stoch"], expert))
     return groups
 
 

@@ -126,3 +126,20 @@ def test_report_iterations_to_levels(tmp_path):
     assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | - | - |" in tables[2]
     assert "| maxentirl/erb+eqb | 3 | 3 | 4, 3, 3 | - | > 2.67x |" in tables[2]
     assert (tmp_path / "out" / "Toy-v0.png").exists()
+
+
+def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):
+    """A run folder keeps a copy of its demos' metadata, so report works from any directory."""
+    for seed in range(2):
+        synthetic_run(tmp_path, "none", seed, [10.0, 60.0])
+        (tmp_path / f"none_s{seed}" / "demos.json").write_text('{"expert_det_return_mean": 100}')
+    monkeypatch.chdir(tmp_path / "none_s0")  # config's "none.npz" does not resolve from here
+    groups = load_groups([str(tmp_path)])
+    assert groups[0].expert == 100.0
+
+
+def test_irl_run_copies_the_demos_metadata(demos, tmp_path):
+    out = tmp_path / "run"
+    main(irl_args(demos, out))
+    assert json.loads((out / "demos.json").read_text()) == json.loads(
+        Path(demos).with_suffix(".json").read_text())
