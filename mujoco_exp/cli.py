@@ -1,4 +1,4 @@
-"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report ...``.
+"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|demo ...``.
 
 Every bad input ends with one line on stderr and exit code 2 (no traceback).
 """
@@ -9,6 +9,7 @@ import argparse
 import sys
 
 from mujoco_exp.config import (
+    DemoConfig,
     DemosConfig,
     ExpertConfig,
     IRLConfig,
@@ -77,6 +78,13 @@ def _report(args: argparse.Namespace) -> None:
     print(report(args.runs, args.out, args.expert_return))
 
 
+def _demo(args: argparse.Namespace) -> None:
+    from mujoco_exp.demo import print_status, run_demo
+
+    png = run_demo(from_arguments(args, DemoConfig), print_status)
+    print(f"demo finished; final plot {png}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m mujoco_exp", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -109,6 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--expert-return", type=float, default=None,
                    help="deterministic expert return (default: read from the demos' .json)")
     p.set_defaults(func=_report)
+    p = sub.add_parser("demo", help="live lecture demo: none vs erb+eqb side by side")
+    add_arguments(p, DemoConfig)
+    p.set_defaults(func=_demo)
     return parser
 
 

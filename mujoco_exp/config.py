@@ -94,6 +94,19 @@ class IRLConfig(SACConfig):
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
 
+@dataclass
+class DemoConfig:
+    """``demo``: none vs erb+eqb, live. Everything else is f-IRL's setting (``IRLConfig``)."""
+
+    env: str = _doc("InvertedDoublePendulum-v5", "env id (a shipped expert must exist)")
+    demos: str = _doc("experts/{env}/demos.npz", "demonstrations; {env} is the env id")
+    iterations: int = _doc(6, "IRL iterations of each run (about 1 min each on a laptop core)")
+    eval_episodes: int = _doc(5, "evaluation episodes per iteration (few, to keep it live)")
+    seed: int = _doc(0, "seed of both runs")
+    refresh: float = _doc(10.0, "seconds between redraws")
+    out: str = _doc("runs/demo", "root of the two run folders and of demo.png")
+
+
 def validate(config: SACConfig | DemosConfig) -> None:
     """Raise ValueError with a one-line message for every knob out of range."""
     if isinstance(config, DemosConfig):

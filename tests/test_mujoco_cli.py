@@ -13,6 +13,7 @@ from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
+from mujoco_exp.runs import UserError
 
 ENV = "InvertedPendulum-v5"
 TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--random-steps",
@@ -143,3 +144,26 @@ def test_irl_run_copies_the_demos_metadata(demos, tmp_path):
     main(irl_args(demos, out))
     assert json.loads((out / "demos.json").read_text()) == json.loads(
         Path(demos).with_suffix(".json").read_text())
+
+
+def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
+    from mujoco_exp.config import DemoConfig
+    from mujoco_exp.demo import demo_tasks, redraw
+
+    config = DemoConfig(env="Toy-v0", demos=str(tmp_path / "{env}.npz"), out=str(tmp_path))
+    with pytest.raises(UserError, match="Toy-v0.npz not found"):
+        demo_tasks(config)
+    (tmp_path / "Toy-v0.npz").write_bytes(b"")
+    tasks = demo_tasks(config)
+    assert [(t.bootstrap, t.iterations, t.eval_episodes) for t in tasks] == [
+        ("none", 6, 5), ("erb+eqb", 6, 5)]
+    png, status = redraw(tasks, tmp_path, 3.0)
+    assert status.endswith("first iteration running") and not png.exists()
+    for task, det in zip(tasks, ([10.0, 20.0], [10.0, 90.0]), strict=True):
+        run = Path(task.out)
+        synthetic_run(run.parent, task.bootstrap, 0, det)
+        (run.parent / f"{task.bootstrap}_s0").rename(run)
+        (run / "demos.json").write_text('{"expert_det_return_mean": 100}')
+    png, status = redraw(tasks, tmp_path, 30.0)
+    assert "none: iteration 2, det return 20; erb+eqb: iteration 2, det return 90" in status
+    assert png.stat().st_size > 0

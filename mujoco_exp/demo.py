@@ -1,0 +1,78 @@
+"""``demo``: a live lecture demo of the paper's claim on a cheap task.
+
+MaxEntIRL without bootstrapping and with ERB+EQB run side by side (one process each, so both
+cores work) from the shipped expert, and the deterministic-return curves are redrawn as the
+iterations finish: ``OUT/demo.png`` is rewritten after every poll and one status line is
+printed. Both runs are ordinary resumable IRL run folders (``OUT/ENV/maxentirl_none/seed0``,
+``.../maxentirl_erb+eqb/seed0``), so an interrupted demo continues where it stopped and
+``report OUT`` tabulates it like any sweep.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from multiprocessing import get_context
+from pathlib import Path
+
+from mujoco_exp.config import DemoConfig, IRLConfig, validate
+from mujoco_exp.report import load_groups, plot
+from mujoco_exp.runs import UserError
+from mujoco_exp.sweep import make_tasks, run_task
+
+
+def demo_tasks(config: DemoConfig) -> list[IRLConfig]:
+    base = IRLConfig(iterations=config.iterations, eval_episodes=config.eval_episodes,
+                     demos="x", out="x")
+    validate(base)
+    demos = config.demos.format(env=config.env)
+    if not Path(demos).is_file():
+        raise UserError(f"demos {demos} not found (is the expert for {config.env} shipped?)")
+    methods = [("maxentirl", "none"), ("maxentirl", "erb+eqb")]
+    return make_tasks(base, [config.env], methods, [config.seed], demos, config.out)
+
+
+def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None = None) -> Path:
+    """Run both IRL runs in parallel processes and redraw ``OUT/demo.png`` every ``refresh``
+    seconds; ``on_update(png, status)`` is called after each redraw (a notebook displays the
+    picture there). Returns the PNG's path."""
+    if config.iterations < 1 or config.eval_episodes < 1 or config.refresh <= 0:
+        raise ValueError("--iterations, --eval-episodes and --refresh must be positive")
+    tasks = demo_tasks(config)
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ctx = get_context("spawn")
+    with ctx.Pool(len(tasks)) as pool:
+        pending = pool.map_async(run_task, tasks)
+        start = time.time()
+        while True:
+            finished = pending.ready()
+            png, status = redraw(tasks, out, time.time() - start)
+            if on_update is not None:
+                on_update(png, status)
+            if finished:
+                break
+            pending.wait(config.refresh)
+        errors = [e for e in pending.get() if e]
+    if errors:
+        raise UserError(errors[0])
+    return png
+
+
+def redraw(tasks: list[IRLConfig], out: Path, elapsed: float) -> tuple[Path, str]:
+    """Draw what the runs have finished so far; returns (png path, one status line)."""
+    started = [t.out for t in tasks if (Path(t.out) / "metrics.csv").exists()]
+    groups = load_groups(started) if started else []
+    parts = [f"{g.bootstrap}: iteration {g.det.shape[1]}, det return {g.det[0, -1]:.0f}"
+             for g in groups]
+    status = f"[{elapsed:5.0f} s] " + ("; ".join(parts) if parts else "first iteration running")
+    png = out / "demo.png"
+    if groups:
+        for path in plot(groups, out):
+            path.replace(png)
+    return png, status
+
+
+def print_status(png: Path, status: str) -> None:
+    print(f"{status}  (plot: {png})", flush=True)
+
