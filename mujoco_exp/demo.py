@@ -36,8 +36,8 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
     """Run both IRL runs in parallel processes and redraw ``OUT/demo.png`` every ``refresh``
     seconds; ``on_update(png, status)`` is called after each redraw (a notebook displays the
     picture there). Returns the PNG's path."""
-    if config.iterations < 1 or config.eval_episodes < 1 or config.refresh <= 0:
-        raise ValueError("--iterations, --eval-episodes and --refresh must be positive")
+    if config.refresh <= 0:  # iterations and eval episodes are checked by ``validate``
+        raise ValueError(f"--refresh must be positive, got {config.refresh}")
     tasks = demo_tasks(config)
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)

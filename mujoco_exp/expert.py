@@ -45,7 +45,7 @@ def train_expert(config: ExpertConfig) -> RunDir:
     if actor_file.exists() and not run.checkpoint.exists():
         # A shipped expert keeps its actor and curve but not its (large) checkpoint: never
         # start such a folder again from scratch, which would overwrite both.
-        steps = torch.load(actor_file, weights_only=False, map_location="cpu")["total_steps"]
+        steps = load_actor_file(str(actor_file))[0]["total_steps"]
         if steps >= config.steps:
             return run
         raise UserError(f"{run.path} holds an expert trained for {steps} steps without its "
