@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 import torch
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from toytree import recipes
@@ -49,9 +49,14 @@ def test_eqb_value_is_a_soft_max(q_e, q_pi, alpha):
 
 
 @given(q_e=st.floats(-20, 20), q_pi=st.floats(-20, 20), alpha=st.floats(0.05, 5.0))
+@example(q_e=1.0, q_pi=-14.0, alpha=1.125)  # optimum w* = 1.6e-6, next to the boundary
 def test_eqb_closed_form_matches_brute_force_over_w(q_e, q_pi, alpha):
     """Appendix: V_EQB = max_w [w (Q(a~') - alpha log w) + (1 - w) (Q(a'_E) - alpha log(1 - w))]."""
-    w = np.linspace(1e-9, 1 - 1e-9, 200001)
+    # A linear grid for interior optima plus a logit grid for optima within 1e-5 of 0 or 1
+    # (e.g. Q gap 15 at alpha 1: w* = 1.6e-6, which the linear grid's 5e-6 step misses).
+    w = np.sort(np.concatenate([np.linspace(1e-9, 1 - 1e-9, 200001),
+                                1 / (1 + np.exp(-np.linspace(-40, 40, 200001)))]))
+    w = w[(w > 0) & (w < 1)]
     objective = w * (q_pi - alpha * np.log(w)) + (1 - w) * (q_e - alpha * np.log1p(-w))
     best = objective.max()
     v = recipes.eqb_value(np.float64(q_e), np.float64(q_pi), alpha)
