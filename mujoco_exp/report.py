@@ -21,6 +21,7 @@ from mujoco_exp.demos import expert_return
 from mujoco_exp.runs import UserError
 
 LEVELS = (0.5, 0.7, 0.9)
+FINAL_WINDOW = 5  # iterations averaged for the "where does it end" table
 MIN_SEEDS_FOR_CI = 5
 BASELINE = "none"
 
@@ -142,6 +143,21 @@ def table(groups: list[Group], level: float, seed: int = 0) -> list[str]:
     return lines
 
 
+def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
+    """Markdown rows: the deterministic return averaged over each seed's last ``window``
+    iterations, as a share of the expert's; a method that reaches a level and falls back shows
+    here, where the iterations-to-level tables cannot see it."""
+    lines = [f"### Deterministic return over the last {window} iterations",
+             "", "| env | method | seeds | iterations | mean (% of expert) | per seed |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for g in groups:
+        per_seed = g.det[:, -window:].mean(1)
+        seeds = ", ".join(f"{v:.0f}" for v in per_seed)
+        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {g.det.shape[1]} | "
+                     f"{per_seed.mean():.0f} ({per_seed.mean() / g.expert:.0%}) | {seeds} |")
+    return lines
+
+
 def plot(groups: list[Group], out: Path) -> list[Path]:
     import matplotlib
 
@@ -180,6 +196,7 @@ def report(paths: list[str], out: str, expert_override: float | None = None) -> 
         sorted({f"{g.env} {g.expert:.1f}" for g in groups})), ""]
     for level in LEVELS:
         lines += table(groups, level) + [""]
+    lines += final_table(groups) + [""]
     text = "\n".join(lines)
     (out_dir / "report.md").write_text(text)
     for path in plot(groups, out_dir):

@@ -126,6 +126,9 @@ def test_report_iterations_to_levels(tmp_path):
     # 90%: none never (its mean tops out at 80): "> 8"; erb+eqb at 3 -> speed-up > 8/3
     assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | - | - |" in tables[2]
     assert "| maxentirl/erb+eqb | 3 | 3 | 4, 3, 3 | - | > 2.67x |" in tables[2]
+    # last 5 of 8 iterations: none's seeds average 10 * 6 + offset = 55, 60, 65
+    assert "| maxentirl/none | 3 | 8 | 60 (60%) | 55, 60, 65 |" in tables[3]
+    assert "| maxentirl/erb+eqb | 3 | 8 | 180 (180%) | 175, 180, 185 |" in tables[3]
     assert (tmp_path / "out" / "Toy-v0.png").exists()
 
 
