@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.18.1
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -90,15 +92,17 @@ from IPython.display import Image, display
 from mujoco_exp.report import report
 
 shipped = ROOT / "results" / "mujoco"
-for readme in sorted(shipped.glob("*/README.md")):
-    print(f"results/mujoco/{readme.parent.name}: {readme.read_text().splitlines()[0].lstrip('# ')}")
-if any(shipped.glob("**/metrics.csv")):
+studies = [readme.parent for readme in sorted(shipped.glob("*/README.md"))
+           if any(readme.parent.glob("**/metrics.csv"))]
+for study in studies:  # one report per study: each folder is one experiment
+    print(f"\n## results/mujoco/{study.name}: "
+          f"{(study / 'README.md').read_text().splitlines()[0].lstrip('# ')}\n")
     report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
     with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
-        print(report([str(shipped)], str(report_dir)))
+        print(report([str(study)], str(report_dir)))
     for figure in sorted(report_dir.glob("*.png")):
         display(Image(filename=str(figure)))
-else:
+if not studies:
     print("No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
           "`python -m mujoco_exp sweep`.")
 
