@@ -75,7 +75,7 @@ def _sweep(args: argparse.Namespace) -> None:
 def _report(args: argparse.Namespace) -> None:
     from mujoco_exp.report import report
 
-    print(report(args.runs, args.out, args.expert_return))
+    print(report(args.runs, args.out, args.expert_return, args.iterations))
 
 
 def _demo(args: argparse.Namespace) -> None:
@@ -116,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/mujoco/report", help="folder of figures + table")
     p.add_argument("--expert-return", type=float, default=None,
                    help="deterministic expert return (default: read from the demos' .json)")
+    p.add_argument("--iterations", type=int, default=None,
+                   help="read only each run's first N iterations (compare at a common budget)")
     p.set_defaults(func=_report)
     p = sub.add_parser("demo", help="live lecture demo: none vs erb+eqb side by side")
     add_arguments(p, DemoConfig)

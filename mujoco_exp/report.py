@@ -59,7 +59,12 @@ def method_name(config: dict) -> str:
     return name
 
 
-def load_groups(paths: list[str], expert_override: float | None = None) -> list[Group]:
+def load_groups(paths: list[str], expert_override: float | None = None,
+                iterations: int | None = None) -> list[Group]:
+    """Runs grouped by env and method, each group cut to its shortest run and, when
+    ``iterations`` is given, to its first ``iterations`` iterations (a common budget)."""
+    if iterations is not None and iterations < 1:
+        raise UserError(f"--iterations must be positive, got {iterations}")
     found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
     for run in find_runs(paths):
         config = json.loads((run / "config.json").read_text())
@@ -81,7 +86,7 @@ def load_groups(paths: list[str], expert_override: float | None = None) -> list[
             expert = expert_return(first_config["demos"])
         if expert is None:
             raise UserError(f"no expert return for {env}: pass --expert-return")
-        n = min(len(rows) for _, _, rows, _ in members)
+        n = min([len(rows) for _, _, rows, _ in members] + [iterations or len(members[0][2])])
         curves = {k: np.array([[float(r[f"{k}_return_mean"]) for r in rows[:n]]
                                for _, _, rows, _ in members]) for k in ("det", "stoch")}
         groups.append(Group(env, method, members[0][1]["bootstrap"],
@@ -188,8 +193,9 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
     return written
 
 
-def report(paths: list[str], out: str, expert_override: float | None = None) -> str:
-    groups = load_groups(paths, expert_override)
+def report(paths: list[str], out: str, expert_override: float | None = None,
+           iterations: int | None = None) -> str:
+    groups = load_groups(paths, expert_override, iterations)
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     lines = ["Expert returns (deterministic): " + ", ".join(

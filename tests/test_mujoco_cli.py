@@ -57,6 +57,7 @@ def test_bad_knobs_and_files(demos, tmp_path, capsys):
     fails_with(capsys, ["demos", "--expert", str(tmp_path / "none.pt"), "--out",
                         str(tmp_path / "d.npz")], "not found")
     fails_with(capsys, ["report", str(tmp_path / "nothing")], "does not exist")
+    fails_with(capsys, ["report", str(tmp_path), "--iterations", "0"], "must be positive")
     fails_with(capsys, ["sweep", "--methods", "maxentirl:bogus", "--demos", str(demos)],
                "bad method")
     for argv in (irl_args(demos, out, "--objective", "bogus"), ["train-expert", "--steps", "x"]):
@@ -130,6 +131,10 @@ def test_report_iterations_to_levels(tmp_path):
     assert "| maxentirl/none | 3 | 8 | 60 (60%) | 55, 60, 65 |" in tables[3]
     assert "| maxentirl/erb+eqb | 3 | 8 | 180 (180%) | 175, 180, 185 |" in tables[3]
     assert (tmp_path / "out" / "Toy-v0.png").exists()
+    # a common budget of 4 iterations: none's mean (max 40) never reaches 50% -> "> 4"
+    short = report([str(tmp_path)], str(tmp_path / "out4"), expert_override=100.0, iterations=4)
+    assert "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | - | - |" in short.split("### ")[1]
+    assert "| maxentirl/none | 3 | 4 | 25 (25%) | 20, 25, 30 |" in short.split("### ")[4]
 
 
 def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):
