@@ -86,7 +86,9 @@ def load_groups(paths: list[str], expert_override: float | None = None,
             expert = expert_return(first_config["demos"])
         if expert is None:
             raise UserError(f"no expert return for {env}: pass --expert-return")
-        n = min([len(rows) for _, _, rows, _ in members] + [iterations or len(members[0][2])])
+        n = min(len(rows) for _, _, rows, _ in members)
+        if iterations is not None:
+            n = min(n, iterations)
         curves = {k: np.array([[float(r[f"{k}_return_mean"]) for r in rows[:n]]
                                for _, _, rows, _ in members]) for k in ("det", "stoch")}
         groups.append(Group(env, method, members[0][1]["bootstrap"],
