@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from toytree.recipes import EQB_VALUES
+
 OBJECTIVES = ("maxentirl", "fkl", "rkl", "js")
 BOOTSTRAPS = ("none", "erb", "erb+eqb")
+REWARD_NETS = ("firl", "mlp")  # the layer structures of mujoco_exp.nets.RewardNet
 
 
 def _doc(default: Any, help_text: str, **kw: Any) -> Any:
@@ -42,6 +46,10 @@ class SACConfig:
         0, "keep only the newest N replay transitions in checkpoints (0: all; exact resume)"
     )
 
+    def __post_init__(self) -> None:
+        # Built from Python or from flags, a config out of range never reaches a run.
+        validate(self, require_paths=False)
+
 
 @dataclass
 class ExpertConfig(SACConfig):
@@ -68,6 +76,9 @@ class DemosConfig:
     seed: int = _doc(0, "seed of the episodes' start states")
     out: str = _doc("", "demonstration file NAME.npz (NAME.json is written beside it)")
 
+    def __post_init__(self) -> None:
+        validate(self, require_paths=False)
+
 
 @dataclass
 class IRLConfig(SACConfig):
@@ -78,6 +89,10 @@ class IRLConfig(SACConfig):
     bootstrap: str = _doc("none", "expert bootstrapping of the SAC learner", choices=BOOTSTRAPS)
     expert_fraction: float = _doc(0.5, "ERB: share of expert transitions in each SAC batch")
     alpha_expert: float = _doc(1.0, "EQB: entropy weight alpha_E of V_EQB on expert rows")
+    eqb_value: str = _doc("soft-max", "EQB: value on expert rows, soft-max is the paper's Eq. 6 "
+                          "(ablations: toytree.recipes.expert_row_value)", choices=EQB_VALUES)
+    eqb_without_next_action: bool = _doc(
+        False, "EQB plumbing check: ignore every a'_E, so erb+eqb must equal erb bit for bit")
     expert_episodes: int = _doc(4, "demo episodes used (f-IRL: Hopper 4, others 16)")
     iterations: int = _doc(200, "IRL iterations (f-IRL Hopper: 200)")
     sac_steps: int = _doc(5000, "SAC env steps per iteration on the learned reward")
@@ -87,6 +102,10 @@ class IRLConfig(SACConfig):
     reward_lr: float = _doc(1e-4, "Adam learning rate of r(s)")
     reward_weight_decay: float = _doc(1e-3, "Adam weight decay of r(s)")
     reward_clamp: float = _doc(10.0, "r(s) output clamped to [-c, c]")
+    reward_net: str = _doc("firl", "layer structure of r(s): firl (f-IRL's MLPReward: Linear, "
+                           "Linear+ReLU, Linear) or mlp (ReLU after both hidden layers)",
+                           choices=REWARD_NETS)
+    freeze_reward: bool = _doc(False, "never update r(s): keep it at its initialisation")
     disc_steps: int = _doc(1200, "f-IRL: discriminator steps per iteration")
     disc_batch: int = _doc(800, "f-IRL: discriminator batch per class")
     disc_lr: float = _doc(3e-4, "f-IRL: discriminator learning rate")
@@ -107,12 +126,17 @@ class DemoConfig:
     out: str = _doc("runs/demo", "root of the two run folders and of demo.png")
 
 
-def validate(config: SACConfig | DemosConfig) -> None:
-    """Raise ValueError with a one-line message for every knob out of range."""
+def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:
+    """Raise ValueError with a one-line message for every knob out of range, and, with
+    ``require_paths``, for a missing input or output path (a sweep's base config has none)."""
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"--{f.name.replace('_', '-')} must be a finite number, got {value}")
     if isinstance(config, DemosConfig):
         if config.episodes < 1 or config.eval_episodes < 1:
             raise ValueError("--episodes and --eval-episodes must be positive")
-        if not config.expert or not config.out.endswith(".npz"):
+        if require_paths and (not config.expert or not config.out.endswith(".npz")):
             raise ValueError("--expert and --out NAME.npz are required")
         return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
@@ -127,9 +151,12 @@ def validate(config: SACConfig | DemosConfig) -> None:
             raise ValueError(f"--alpha-expert must be positive, got {config.alpha_expert}")
         if config.objective not in OBJECTIVES:
             raise ValueError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
-        if config.bootstrap not in BOOTSTRAPS:
-            raise ValueError(f"unknown bootstrap {config.bootstrap!r}; choose from {BOOTSTRAPS}")
-        if not config.demos:
+        for name, allowed in (("bootstrap", BOOTSTRAPS), ("reward_net", REWARD_NETS),
+                              ("eqb_value", EQB_VALUES)):
+            if getattr(config, name) not in allowed:
+                raise ValueError(f"unknown {name.replace('_', ' ')} {getattr(config, name)!r}; "
+                                 f"choose from {allowed}")
+        if require_paths and not config.demos:
             raise ValueError("--demos is required")
     for name in positive:
         if not getattr(config, name) > 0:
@@ -143,7 +170,7 @@ def validate(config: SACConfig | DemosConfig) -> None:
         raise ValueError("--random-steps and --checkpoint-buffer must be >= 0")
     if config.device not in ("auto", "cpu", "cuda") and not config.device.startswith("cuda:"):
         raise ValueError(f"unknown device {config.device!r}; use auto, cpu or cuda")
-    if not getattr(config, "out", "x"):
+    if require_paths and not getattr(config, "out", "x"):
         raise ValueError("--out is required")
 
 

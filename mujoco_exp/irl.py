@@ -32,7 +32,7 @@ from mujoco_exp.objectives import (
     train_discriminator,
 )
 from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
-from mujoco_exp.sac import UpdateInfo
+from mujoco_exp.sac import ROW_STATS, UpdateInfo
 from toytree.recipes import erb_batch
 
 STREAM_IRL = 7
@@ -57,10 +57,25 @@ def expert_trajectories(demos: dict[str, np.ndarray], horizon: int) -> np.ndarra
     return np.stack(trajs).astype(np.float32)
 
 
+def row_means(sums: list[float]) -> dict[str, float]:
+    """metrics.csv's per-row diagnostics: each ``ROW_STATS`` sum over an iteration's updates
+    divided by its row count (NaN where a group had no rows: expert rows without ERB, EQB rows
+    without EQB)."""
+    totals = dict(zip(ROW_STATS, sums, strict=True))
+    means = {}
+    for name, value in totals.items():
+        group = name.split("_")[0]
+        if not name.endswith("_rows"):
+            rows = totals[f"{group}_rows"]
+            means[name] = value / rows if rows else float("nan")
+    return means
+
+
 class IRLRun:
     def __init__(self, config: IRLConfig):
         self.config = config
-        self.learner = Learner(config, alpha_expert=config.alpha_expert)
+        self.learner = Learner(config, alpha_expert=config.alpha_expert,
+                               eqb_value=config.eqb_value)
         limit = self.learner.env.spec.max_episode_steps
         if limit is not None and config.horizon > limit:
             raise UserError(f"--horizon {config.horizon} exceeds {config.env}'s limit {limit}")
@@ -70,7 +85,8 @@ class IRLRun:
         self.expert_trajs = torch.as_tensor(expert_trajectories(demos, config.horizon),
                                             device=device)
         obs_dim = self.learner.obs_dim
-        self.reward = RewardNet(obs_dim, config.reward_hidden, config.reward_clamp).to(device)
+        self.reward = RewardNet(obs_dim, config.reward_hidden, config.reward_clamp,
+                                config.reward_net).to(device)
         self.reward_optimizer = torch.optim.Adam(self.reward.parameters(), lr=config.reward_lr,
                                                  weight_decay=config.reward_weight_decay)
         self.disc = self.disc_optimizer = None
@@ -90,25 +106,24 @@ class IRLRun:
         batch = learner.to_torch(rows)
         with torch.no_grad():
             batch["rew"] = self.reward(batch["obs"])
-        if self.config.bootstrap == "erb+eqb":
-            batch["use_eqb"] = batch.pop("is_expert") & batch.pop("has_next_action")
+        has_next_action = batch.pop("has_next_action")
+        if self.config.bootstrap == "erb+eqb" and not self.config.eqb_without_next_action:
+            batch["use_eqb"] = batch["is_expert"] & has_next_action
         return batch
 
     def iterate(self) -> dict[str, float]:
         """One IRL iteration; returns its metrics row."""
         config, learner = self.config, self.learner
         start = time.time()
-        sums = {"loss_q": 0.0, "loss_pi": 0.0, "eqb_expert_weight": 0.0, "eqb_q_gap": 0.0}
+        losses = torch.zeros(2, dtype=torch.float64)
+        stats = torch.zeros(len(ROW_STATS), dtype=torch.float64)
         n_updates = 0
 
         def record(info: UpdateInfo) -> None:
-            nonlocal n_updates
+            nonlocal n_updates, losses, stats
             n_updates += 1
-            sums["loss_q"] += float(info.loss_q)
-            sums["loss_pi"] += float(info.loss_pi)
-            if info.eqb_weight is not None:
-                sums["eqb_expert_weight"] += float(info.eqb_weight)
-                sums["eqb_q_gap"] += float(info.eqb_gap)
+            losses += torch.stack([info.loss_q, info.loss_pi]).double().cpu()
+            stats += info.stats.double().cpu()
 
         learner.obs = None  # each iteration's SAC phase starts with a fresh episode, as f-IRL
         learner.run(config.sac_steps, self.sac_batch, record)
@@ -120,30 +135,34 @@ class IRLRun:
             episode_seed(config.seed, STREAM_LEARNER, self.iteration * 1000 + k),
             config.horizon) for k in range(config.learner_episodes)), strict=True)
         learner_trajs = torch.as_tensor(np.stack(trajs), device=learner.sac.device)
-        reward_loss, disc_loss = self.update_reward(learner_trajs)
+        reward_loss, disc_loss, reward_means = self.update_reward(learner_trajs)
 
         ev = evaluate(learner.eval_env, learner.sac.act, config.seed, config.eval_episodes,
                       self.iteration)
         self.iteration += 1
-        means = {k: v / max(n_updates, 1) for k, v in sums.items()}
-        if config.bootstrap != "erb+eqb":
-            means["eqb_expert_weight"] = means["eqb_q_gap"] = float("nan")
+        loss_q, loss_pi = (losses / max(n_updates, 1)).tolist()
         row = {"iteration": self.iteration, "env_steps": learner.total_steps, **ev,
                "learner_return_mean": float(np.mean(returns)), "reward_loss": reward_loss,
-               "disc_loss": disc_loss, **means, "alpha": learner.sac.alpha,
+               "disc_loss": disc_loss, "loss_q": loss_q, "loss_pi": loss_pi,
+               **row_means(stats.tolist()), **reward_means, "alpha": learner.sac.alpha,
                "sac_s": round(sac_time, 2), "iteration_s": round(time.time() - start, 2)}
         check_finite({k: row[k] for k in ("reward_loss", "loss_q", "loss_pi",
                                           "det_return_mean")}, f"in iteration {self.iteration}")
         return row
 
-    def update_reward(self, learner_trajs: torch.Tensor) -> tuple[float, float]:
-        """One full-batch gradient step on r(s); returns (reward loss, discriminator loss)."""
+    def update_reward(self, learner_trajs: torch.Tensor) -> tuple[float, float, dict[str, float]]:
+        """One full-batch gradient step on r(s) (none with ``freeze_reward``); returns the
+        reward loss, the discriminator loss and r's means on expert and learner states (before
+        the step)."""
         config = self.config
         n, horizon, obs_dim = learner_trajs.shape
         disc_loss = float("nan")
+        r_learner = self.reward(learner_trajs.reshape(-1, obs_dim))
+        r_expert = self.reward(self.expert_trajs.reshape(-1, obs_dim))
+        means = {"reward_expert_mean": float(r_expert.detach().mean()),
+                 "reward_learner_mean": float(r_learner.detach().mean())}
         if self.disc is None:
-            loss = maxentirl_loss(self.reward(learner_trajs.reshape(-1, obs_dim)),
-                                  self.reward(self.expert_trajs.reshape(-1, obs_dim)), horizon)
+            loss = maxentirl_loss(r_learner, r_expert, horizon)
         else:
             disc_loss = train_discriminator(
                 self.disc, self.disc_optimizer, self.expert_trajs.reshape(-1, obs_dim),
@@ -155,10 +174,11 @@ class IRLRun:
                 logits = self.disc(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
             rewards = self.reward(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
             loss = f_divergence_loss(config.objective, logits, rewards)
-        self.reward_optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        self.reward_optimizer.step()
-        return float(loss.detach()), disc_loss
+        if not config.freeze_reward:
+            self.reward_optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.reward_optimizer.step()
+        return float(loss.detach()), disc_loss, means
 
     def state_dict(self) -> dict:
         return {"learner": self.learner.state_dict(), "reward": self.reward.state_dict(),

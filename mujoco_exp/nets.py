@@ -14,6 +14,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from mujoco_exp.config import REWARD_NETS
+
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
 _HALF_LOG_2PI = 0.5 * math.log(2 * math.pi)
 
@@ -57,6 +59,16 @@ class Actor(nn.Module):
         u = mu if deterministic else mu + log_std.exp() * torch.randn_like(mu)
         return self.act_limit * torch.tanh(u), tanh_gaussian_logp(u, mu, log_std)
 
+    def log_prob(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """log pi(action|obs) of a given action (the expert's a'_E, say). tanh is inverted on
+        actions clipped to 1 - 1e-6 of the limit, where a deterministic expert's saturated
+        actions would otherwise give an infinite pre-image."""
+        h = self.body(obs)
+        mu = self.mu(h)
+        log_std = self.log_std(h).clamp(LOG_STD_MIN, LOG_STD_MAX)
+        u = torch.atanh((action / self.act_limit).clamp(-1 + 1e-6, 1 - 1e-6))
+        return tanh_gaussian_logp(u, mu, log_std)
+
 
 class TwinQ(nn.Module):
     """Q_1 and Q_2 as one stacked MLP: weights of shape (2, in, out), evaluated with baddbmm."""
@@ -86,11 +98,23 @@ class TwinQ(nn.Module):
 
 
 class RewardNet(nn.Module):
-    """State-only reward r(s): MLP with ReLU, output clamped to [-clamp, clamp] (f-IRL)."""
+    """State-only reward r(s), output clamped to [-clamp, clamp] (f-IRL).
 
-    def __init__(self, obs_dim: int, hidden: int, clamp: float):
+    ``firl`` (default) is f-IRL's ``MLPReward`` with hidden sizes [hidden, hidden]: a first
+    Linear with no activation after it, then Linear + ReLU, then the output Linear (three
+    Linear layers, one ReLU). ``mlp`` is the plain Linear-ReLU-Linear-ReLU-Linear MLP that this
+    project used before it matched f-IRL's layer structure (kept to read the older runs).
+    """
+
+    def __init__(self, obs_dim: int, hidden: int, clamp: float, structure: str = "firl"):
         super().__init__()
-        self.net = mlp([obs_dim, hidden, hidden, 1])
+        if structure == "firl":
+            self.net = nn.Sequential(nn.Linear(obs_dim, hidden), nn.Linear(hidden, hidden),
+                                     nn.ReLU(), nn.Linear(hidden, 1))
+        elif structure == "mlp":
+            self.net = mlp([obs_dim, hidden, hidden, 1])
+        else:
+            raise ValueError(f"unknown reward net {structure!r}; choose from {REWARD_NETS}")
         self.clamp = clamp
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:

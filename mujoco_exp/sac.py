@@ -17,7 +17,7 @@ import torch
 from mujoco_exp.config import SACConfig
 from mujoco_exp.nets import Actor, NumpyActor, TwinQ
 from mujoco_exp.runs import UserError
-from toytree.recipes import bootstrapped_target, eqb_mixing_weight
+from toytree.recipes import bootstrapped_target, eqb_mixing_weight, expert_row_value
 
 
 def resolve_device(name: str) -> torch.device:
@@ -29,20 +29,40 @@ def resolve_device(name: str) -> torch.device:
     return torch.device(name)
 
 
+# Per-row sums behind UpdateInfo.stats, for expert rows (E), learner rows (L) and EQB rows:
+# each ``*_rows`` entry counts the rows, so a sum over updates divided by it is a row mean.
+ROW_STATS = (
+    "expert_rows", "expert_td2", "expert_q", "expert_target", "expert_logp_next",
+    "learner_rows", "learner_td2", "learner_q", "learner_target", "learner_logp_next",
+    "eqb_rows", "eqb_expert_weight", "eqb_q_gap", "eqb_bonus",
+)
+
+
 @dataclass
 class UpdateInfo:
-    """Per-update diagnostics (detached scalars)."""
+    """Per-update diagnostics (detached)."""
 
     loss_q: torch.Tensor
     loss_pi: torch.Tensor
     logp_pi: torch.Tensor
-    eqb_weight: torch.Tensor | None = None  # mean expert-action weight 1 - w on EQB rows
-    eqb_gap: torch.Tensor | None = None  # mean Q_m(s', a'_E) - Q_m(s', a~') on EQB rows
+    stats: torch.Tensor | None = None  # ROW_STATS, when the batch flags its expert rows
+
+
+@dataclass
+class CriticTarget:
+    """The critic's target and the quantities behind it, per row (``SAC.critic_target``)."""
+
+    backup: torch.Tensor  # y on learner rows (Eq. 1), y_E on EQB rows (Eq. 4)
+    q_pi_targ: torch.Tensor  # Q_m(s', a~')
+    logp_a2: torch.Tensor  # log pi(a~'|s')
+    q_expert_targ: torch.Tensor  # Q_m(s', a'_E) on EQB rows, Q_m(s', a~') elsewhere
+    use_eqb: torch.Tensor  # boolean mask of the EQB rows
+    v_expert: torch.Tensor  # the value in y_E (V_EQB of Eq. 6, or an ablation), every row
 
 
 class SAC:
     def __init__(self, obs_dim: int, act_dim: int, act_limit: float, config: SACConfig,
-                 alpha_expert: float = 1.0):
+                 alpha_expert: float = 1.0, eqb_value: str = "soft-max"):
         self.device = resolve_device(config.device)
         torch.manual_seed(config.seed)
         self.actor = Actor(obs_dim, act_dim, config.hidden, act_limit).to(self.device)
@@ -57,6 +77,7 @@ class SAC:
                                 if config.auto_alpha else None)
         self.target_entropy = -float(act_dim)
         self.gamma, self.tau, self.alpha_expert = config.gamma, config.tau, alpha_expert
+        self.eqb_value = eqb_value
         self.numpy_actor = NumpyActor(self.actor) if self.device.type == "cpu" else None
 
     @property
@@ -86,14 +107,16 @@ class SAC:
         Targets: theta_targ <- (1 - tau) theta_targ + tau theta.
 
         ``batch`` holds obs, act, rew, next_obs, done (1 only on termination) and, for EQB,
-        ``use_eqb`` (a boolean mask, True only on a leading block of rows) and ``next_act_expert``.
+        ``use_eqb`` (a boolean mask, anywhere in the batch) and ``next_act_expert``. With
+        ``is_expert`` (a boolean mask) the update also returns ``ROW_STATS``.
         """
         o, a = batch["obs"], batch["act"]
         alpha = self.log_alpha.detach().exp()
-        backup, q_pi_targ, q_expert_targ, n_eqb = self.critic_target(batch)
+        target = self.critic_target(batch)
 
         q = self.critic(o, a)
-        loss_q = ((q - backup) ** 2).mean(1).sum()
+        td2 = (q - target.backup) ** 2
+        loss_q = td2.mean(1).sum()
         self.q_optimizer.zero_grad(set_to_none=True)
         loss_q.backward()
         self.q_optimizer.step()
@@ -117,34 +140,56 @@ class SAC:
             torch._foreach_lerp_(targ, live, self.tau)
 
         info = UpdateInfo(loss_q.detach(), loss_pi.detach(), logp_pi.detach().mean())
-        if n_eqb:
-            q_e, q_p = q_expert_targ[:n_eqb], q_pi_targ[:n_eqb]
-            info.eqb_weight = (1 - eqb_mixing_weight(q_e, q_p, self.alpha_expert)).mean()
-            info.eqb_gap = (q_e - q_p).mean()
+        if "is_expert" in batch:
+            info.stats = self.row_stats(batch["is_expert"], td2.detach().mean(0),
+                                        q.detach().mean(0), target)
         return info
 
     @torch.no_grad()
-    def critic_target(self, batch: dict[str, torch.Tensor]
-                      ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
-        """(target, Q_m(s', a~'), Q_m(s', a'_E), number of EQB rows) of ``update``'s critic step.
+    def row_stats(self, is_expert: torch.Tensor, td2: torch.Tensor, q: torch.Tensor,
+                  target: CriticTarget) -> torch.Tensor:
+        """``ROW_STATS`` of one update: row counts and per-row sums (no host sync)."""
+        per_row = torch.stack([torch.ones_like(q), td2, q, target.backup, target.logp_a2])
+        expert = is_expert.to(q.dtype)
+        eqb = target.use_eqb.to(q.dtype)
+        q_e, q_p = target.q_expert_targ, target.q_pi_targ
+        weight = 1 - eqb_mixing_weight(q_e, q_p, self.alpha_expert)
+        bonus = target.v_expert - q_e.maximum(q_p)
+        eqb_part = torch.stack([torch.ones_like(q), weight, q_e - q_p, bonus]) @ eqb
+        return torch.cat([per_row @ expert, per_row @ (1 - expert), eqb_part])
 
-        Q_m(s', a'_E) is evaluated on the EQB rows only; elsewhere it is filled with
-        Q_m(s', a~') (ignored by ``bootstrapped_target``).
+    @torch.no_grad()
+    def critic_target(self, batch: dict[str, torch.Tensor]) -> CriticTarget:
+        """``update``'s critic target, with the quantities behind it.
+
+        Q_m(s', a'_E) is evaluated on the EQB rows only, wherever they sit in the batch;
+        elsewhere it is filled with Q_m(s', a~') (ignored by ``bootstrapped_target``).
         """
         o2, r, d = batch["next_obs"], batch["rew"], batch["done"]
         use_eqb = batch.get("use_eqb")
-        n_eqb = int(use_eqb.sum()) if use_eqb is not None else 0
+        if use_eqb is None:
+            use_eqb = torch.zeros_like(d, dtype=torch.bool)
         a2, logp_a2 = self.actor(o2)
+        eqb_rows = use_eqb.nonzero().squeeze(1)
         # One target-critic call evaluates Q_m at (s', a~') for all rows and at (s', a'_E)
-        # for the EQB rows (they lead the batch).
-        inputs = [a2, batch["next_act_expert"][:n_eqb]] if n_eqb else [a2]
-        q_targ = self.critic_targ(torch.cat([o2, o2[:n_eqb]]), torch.cat(inputs)).min(0).values
+        # for the EQB rows.
+        a2_expert = batch["next_act_expert"][eqb_rows] if len(eqb_rows) else a2[:0]
+        q_targ = self.critic_targ(torch.cat([o2, o2[eqb_rows]]),
+                                  torch.cat([a2, a2_expert])).min(0).values
         q_pi_targ = q_targ[: len(o2)]
-        q_expert_targ = torch.cat([q_targ[len(o2):], q_pi_targ[n_eqb:]])
-        mask = use_eqb if use_eqb is not None else torch.zeros_like(d, dtype=torch.bool)
-        backup = bootstrapped_target(r, d, q_pi_targ, logp_a2, q_expert_targ, mask, self.gamma,
-                                     self.log_alpha.exp(), self.alpha_expert)
-        return backup, q_pi_targ, q_expert_targ, n_eqb
+        q_expert_targ = q_pi_targ.index_put((eqb_rows,), q_targ[len(o2):])
+        logp_expert = None
+        if self.eqb_value == "entropy-kept":
+            logp_expert = logp_a2.index_put(
+                (eqb_rows,), self.actor.log_prob(o2[eqb_rows], a2_expert))
+        alpha = self.log_alpha.exp()
+        backup = bootstrapped_target(r, d, q_pi_targ, logp_a2, q_expert_targ, use_eqb,
+                                     self.gamma, alpha, self.alpha_expert, self.eqb_value,
+                                     logp_expert)
+        # Recomputed for the diagnostics only (y_E hides V where d = 1).
+        v_expert = expert_row_value(self.eqb_value, q_expert_targ, q_pi_targ, logp_a2, alpha,
+                                    self.alpha_expert, logp_expert)
+        return CriticTarget(backup, q_pi_targ, logp_a2, q_expert_targ, use_eqb, v_expert)
 
     def state_dict(self) -> dict:
         return {

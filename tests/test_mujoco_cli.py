@@ -80,7 +80,7 @@ def test_nan_stops_and_keeps_last_good_checkpoint(demos, tmp_path, capsys, monke
     out = tmp_path / "run"
     assert main(irl_args(demos, out)) == 0
     checkpoint = (out / "checkpoint.pt").read_bytes()
-    monkeypatch.setattr(IRLRun, "update_reward", lambda self, trajs: (float("nan"), 0.0))
+    monkeypatch.setattr(IRLRun, "update_reward", lambda self, trajs: (float("nan"), 0.0, {}))
     capsys.readouterr()
     fails_with(capsys, irl_args(demos, out, "--iterations", "2"), "diverged (reward_loss")
     assert (out / "checkpoint.pt").read_bytes() == checkpoint

@@ -174,3 +174,69 @@ def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
     with pytest.raises(UserError, match="cannot be resumed"):
         train_expert(dataclasses.replace(config, steps=300))
     assert (tmp_path / "e" / "metrics.csv").read_text() == curve
+
+
+def test_eqb_without_next_action_equals_erb_bit_for_bit(demos, tmp_path):
+    """The plumbing identity of the EQB study: EQB with no a'_E anywhere is ERB."""
+    erb = run_irl(tiny(demos, tmp_path / "erb", bootstrap="erb", iterations=2), progress=False)
+    ident = run_irl(tiny(demos, tmp_path / "id", bootstrap="erb+eqb", iterations=2,
+                         eqb_without_next_action=True), progress=False)
+    assert rows(erb.path) == rows(ident.path)
+    eqb = run_irl(tiny(demos, tmp_path / "eqb", bootstrap="erb+eqb", iterations=2),
+                  progress=False)
+    assert rows(eqb.path) != rows(erb.path)
+
+
+@pytest.mark.parametrize("variant", ["soft-max-minus-log2", "hard-max", "entropy-kept",
+                                     "sac-plus-bonus"])
+def test_eqb_variants_run_and_log_their_bonus(demos, tmp_path, variant):
+    run = run_irl(tiny(demos, tmp_path, bootstrap="erb+eqb", eqb_value=variant), progress=False)
+    (row,) = rows(run.path)
+    bonus = float(row["eqb_bonus"])
+    if variant == "hard-max":
+        assert bonus == 0.0
+    elif variant == "soft-max-minus-log2":  # log(1 + e^-|gap|) - log 2 lies in [-log 2, 0]
+        assert -np.log(2) <= bonus <= 0.0
+    else:
+        assert np.isfinite(bonus)
+
+
+def test_diagnostics_per_row_group(demos, tmp_path):
+    (none,) = rows(run_irl(tiny(demos, tmp_path / "n"), progress=False).path)
+    (erb,) = rows(run_irl(tiny(demos, tmp_path / "e", bootstrap="erb"), progress=False).path)
+    for name in ("td2", "q", "target", "logp_next"):
+        assert np.isnan(float(none[f"expert_{name}"])) and np.isfinite(float(erb[f"expert_{name}"]))
+        assert np.isfinite(float(none[f"learner_{name}"]))
+    assert float(none["learner_td2"]) >= 0
+    assert float(erb["reward_expert_mean"]) == float(none["reward_expert_mean"])  # same init
+
+
+def test_frozen_reward_never_moves(demos, tmp_path):
+    run = run_irl(tiny(demos, tmp_path, bootstrap="erb+eqb", iterations=2, freeze_reward=True),
+                  progress=False)
+    first, second = rows(run.path)
+    assert first["reward_expert_mean"] == second["reward_expert_mean"]
+
+
+def test_reward_net_layer_structures():
+    from torch import nn
+
+    from mujoco_exp.nets import RewardNet
+
+    firl = [type(m) for m in RewardNet(11, 64, 10.0).net]
+    assert firl == [nn.Linear, nn.Linear, nn.ReLU, nn.Linear]  # f-IRL's MLPReward [64, 64]
+    mlp = [type(m) for m in RewardNet(11, 64, 10.0, "mlp").net]
+    assert mlp == [nn.Linear, nn.ReLU, nn.Linear, nn.ReLU, nn.Linear]
+    net = RewardNet(3, 4, 0.5)
+    with torch.no_grad():
+        net.net[-1].bias.fill_(7.0)
+    assert float(net(torch.zeros(1, 3)).detach().max()) == 0.5  # clamped to [-c, c]
+
+
+@pytest.mark.parametrize("bad", [dict(bootstrap="eqb"), dict(objective="gail"),
+                                 dict(eqb_value="max"), dict(reward_net="cnn"),
+                                 dict(expert_fraction=1.5), dict(reward_lr=float("inf")),
+                                 dict(lr=float("nan")), dict(horizon=0)])
+def test_configs_are_validated_when_built(bad):
+    with pytest.raises(ValueError):
+        IRLConfig(demos="d.npz", out="o", **bad)

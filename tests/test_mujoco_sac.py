@@ -53,27 +53,75 @@ def batch(done, use_eqb, next_act_expert):
 def test_sac_and_eqb_targets_by_hand(hand_sac):
     # rows: EQB (a'_E = 0.5), EQB terminated, learner, learner terminated
     b = batch([0.0, 1.0, 0.0, 1.0], [True, True, False, False], [0.5, 0.5, 0.0, 0.0])
-    y, q_pi, q_e, n_eqb = hand_sac.critic_target(b)
-    assert n_eqb == 2
-    np.testing.assert_allclose(q_pi.numpy(), [2.0] * 4, rtol=1e-6)
-    np.testing.assert_allclose(q_e[:2].numpy(), [3.0, 3.0], rtol=1e-6)
+    t = hand_sac.critic_target(b)
+    np.testing.assert_allclose(t.q_pi_targ.numpy(), [2.0] * 4, rtol=1e-6)
+    np.testing.assert_allclose(t.q_expert_targ.numpy(), [3.0, 3.0, 2.0, 2.0], rtol=1e-6)
     # y_E = 1 + 0.99 * log(e^3 + e^2) = 1 + 0.99 * 3.3132617 (Eq. 4, 6 at alpha_E = 1)
     # y   = 1 + 0.99 * (2 - 0.2 * 19.0810615) = -0.7980501 (Eq. 1)
-    np.testing.assert_allclose(y.numpy(), [4.2801291, 1.0, -0.7980501, 1.0], atol=2e-6)
+    np.testing.assert_allclose(t.backup.numpy(), [4.2801291, 1.0, -0.7980501, 1.0], atol=2e-6)
     assert abs(LOGP - 19.0810615) < 1e-6
 
 
+def test_eqb_rows_found_by_mask_not_position(hand_sac):
+    """An expert row without a'_E (a terminated expert episode) in the middle of the expert
+    block must not shift the EQB rows after it: row 2's a'_E = 1 gives Q_m = 4, so
+    y_E = 1 + 0.99 log(e^4 + e^2) = 1 + 0.99 * 4.1269280 = 5.0856587."""
+    b = batch([0.0, 0.0, 0.0, 0.0], [True, False, True, False], [0.5, 0.0, 1.0, 0.0])
+    t = hand_sac.critic_target(b)
+    np.testing.assert_allclose(t.q_expert_targ.numpy(), [3.0, 2.0, 4.0, 2.0], rtol=1e-6)
+    np.testing.assert_allclose(t.backup.numpy(), [4.2801291, -0.7980501, 5.0856587, -0.7980501],
+                               atol=2e-6)
+
+
+# V on an EQB row with Q_m(s', a'_E) = 3, Q_m(s', a~') = 2, alpha_E = 1, alpha = 0.2,
+# log pi(a~'|s') = 19.0810615: y_E = 1 + 0.99 V.
+VARIANT_VALUES = {
+    "soft-max": 3.3132617,  # log(e^3 + e^2)
+    "soft-max-minus-log2": 3.3132617 - 0.6931472,
+    "hard-max": 3.0,
+    "sac-plus-bonus": 2.0 - 0.2 * 19.0810615 + 0.6931472,  # no a'_E at all
+}
+
+
+@pytest.mark.parametrize("variant", sorted(VARIANT_VALUES))
+def test_eqb_value_variants_by_hand(hand_sac, variant):
+    hand_sac.eqb_value = variant
+    t = hand_sac.critic_target(batch([0.0, 0.0], [True, False], [0.5, 0.0]))
+    expected = [1 + GAMMA * VARIANT_VALUES[variant], -0.7980501]
+    np.testing.assert_allclose(t.backup.numpy(), expected, atol=3e-6)
+
+
+def test_actor_log_prob_matches_its_samples():
+    actor = SAC(3, 2, 2.0, SACConfig(hidden=8)).actor
+    obs = torch.randn(5, 3)
+    with torch.no_grad():
+        a, logp = actor(obs)
+        np.testing.assert_allclose(actor.log_prob(obs, a).numpy(), logp.numpy(), atol=2e-3)
+
+
 def test_eqb_diagnostics_by_hand(hand_sac):
-    info = hand_sac.update(batch([0.0, 0.0], [True, False], [0.5, 0.0]))
-    # expert weight 1 - w = sigmoid((Q_E - Q_pi) / alpha_E) = sigmoid(1); gap Q_E - Q_pi = 1
-    assert float(info.eqb_weight) == pytest.approx(0.7310586, abs=1e-6)
-    assert float(info.eqb_gap) == pytest.approx(1.0, abs=1e-6)
+    b = batch([0.0, 0.0], [True, False], [0.5, 0.0])
+    b["is_expert"] = torch.tensor([True, False])
+    q = hand_sac.critic(b["obs"], b["act"]).detach()[:, 0]  # Q_1, Q_2 on the expert row
+    stats = dict(zip(mujoco_exp.sac.ROW_STATS, hand_sac.update(b).stats.tolist(), strict=True))
+    # expert weight 1 - w = sigmoid((Q_E - Q_pi) / alpha_E) = sigmoid(1); gap Q_E - Q_pi = 1;
+    # bonus V_EQB - max = log(1 + e^-1) = 0.3132617
+    assert stats["eqb_rows"] == stats["expert_rows"] == stats["learner_rows"] == 1
+    assert stats["eqb_expert_weight"] == pytest.approx(0.7310586, abs=1e-6)
+    assert stats["eqb_q_gap"] == pytest.approx(1.0, abs=1e-6)
+    assert stats["eqb_bonus"] == pytest.approx(0.3132617, abs=1e-6)
+    assert stats["expert_target"] == pytest.approx(4.2801291, abs=2e-6)
+    assert stats["learner_target"] == pytest.approx(-0.7980501, abs=2e-6)
+    assert stats["learner_logp_next"] == pytest.approx(LOGP, abs=1e-4)
+    # Q and the squared TD error are the critics' mean, before the step
+    assert stats["expert_q"] == pytest.approx(float(q.mean()), abs=1e-6)
+    assert stats["expert_td2"] == pytest.approx(float(((q - 4.2801291) ** 2).mean()), rel=1e-5)
 
 
 def test_update_moves_critic_towards_target(hand_sac):
     b = batch([0.0, 0.0], [False, False], [0.0, 0.0])
     before = hand_sac.critic(b["obs"], b["act"]).detach()
-    y = hand_sac.critic_target(b)[0]
+    y = hand_sac.critic_target(b).backup
     for _ in range(20):
         hand_sac.update(b)
     after = hand_sac.critic(b["obs"], b["act"]).detach()

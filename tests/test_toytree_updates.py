@@ -45,13 +45,14 @@ def test_bc_gradient_matches_autograd():
     assert updates.bc_gradient(pi, 0) == pytest.approx(v.grad.numpy(), abs=1e-15)
 
 
-def target(done=0.0, q_sampled=2.0, q_expert=None, logp_expert=None, eqb=False):
+def target(done=0.0, q_sampled=2.0, q_expert=None, logp_expert=None, eqb=False,
+           eqb_value="soft-max"):
     """One transition's critic target with r = 0.5, pi(a~'|s') = 1/4, gamma = alpha = 1."""
     return updates.critic_targets(
         np.array([0.5]), np.array([done]), np.array([q_sampled]), np.log([0.25]),
         None if q_expert is None else np.array([q_expert]),
         None if logp_expert is None else np.log([logp_expert]),
-        np.array([True]) if eqb else None, 1.0, 1.0, 1.0,
+        np.array([True]) if eqb else None, 1.0, 1.0, 1.0, eqb_value,
     )[0]  # fmt: skip
 
 
@@ -63,8 +64,15 @@ def test_sac_and_eqb_targets_by_hand():
     )
     assert 0.5 + math.log(math.e**3 + math.e**2) == pytest.approx(3.8132617, abs=1e-7)
     # the kept-entropy form adds -log pi inside each exponent (appendix), pi(a'_E|s') = 1/2
-    assert target(q_expert=3.0, logp_expert=0.5, eqb=True) == pytest.approx(
-        0.5 + math.log(math.e**3 * 2 + math.e**2 * 4), abs=1e-14
+    kept = target(q_expert=3.0, logp_expert=0.5, eqb=True, eqb_value="entropy-kept")
+    assert kept == pytest.approx(0.5 + math.log(math.e**3 * 2 + math.e**2 * 4), abs=1e-14)
+    # the study's ablations (recipes.expert_row_value)
+    assert target(q_expert=3.0, eqb=True, eqb_value="soft-max-minus-log2") == pytest.approx(
+        0.5 + math.log(math.e**3 + math.e**2) - math.log(2), abs=1e-14
+    )
+    assert target(q_expert=3.0, eqb=True, eqb_value="hard-max") == 3.5
+    assert target(q_expert=3.0, eqb=True, eqb_value="sac-plus-bonus") == pytest.approx(
+        0.5 + 2 + math.log(4) + math.log(2), abs=1e-14
     )
     # a terminal transition keeps only the reward; one TD step moves Q by eta_Q (y - Q)
     assert target(done=1.0, q_sampled=9.0) == pytest.approx(0.5)

@@ -10,13 +10,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
+from toytree.recipes import EQB_VALUES
 from toytree.tree import check_tree_knobs
 
 METHODS = ("maxentirl", "erb", "erb+eqb", "bc")
 
 REWARD_WEIGHTINGS = ("per_trajectory", "indicator", "count")
 STEP_NORMALISATIONS = ("sum", "distinct", "mean")
-EQB_ENTROPY = ("dropped", "kept")
 PARENT_RETURNS = ("deepest", "final")
 
 
@@ -113,9 +113,14 @@ class ToyConfig:
     ``distinct`` gives each distinct (s, a) (Q) or s (policy) one step with the mean target or
     gradient, ``mean`` divides every step by the batch size (autograd on a mean loss). Eq. 12
     and 15 are written per transition, hence ``sum``."""
-    eqb_entropy: str = "dropped"
-    """Open. ``dropped``: V_EQB of Eq. 6 (the toy's Eq. 13) as the paper uses it; ``kept``: the
-    appendix closed form before the -alpha log pi terms are removed (Eq. 22)."""
+    eqb_value: str = "soft-max"
+    """The value on EQB rows (``toytree.recipes.expert_row_value``). ``soft-max``: V_EQB of Eq. 6
+    (the toy's Eq. 13) as the paper uses it. Ablations: ``entropy-kept`` (the appendix's closed
+    form before the -alpha log pi terms are removed, Eq. 22), ``soft-max-minus-log2``,
+    ``hard-max`` and ``sac-plus-bonus`` (SAC's value plus alpha_E log 2, no a'_E)."""
+    eqb_without_next_action: bool = False
+    """Plumbing check: treat every expert transition as having no next expert action, so EQB's
+    rows fall back to SAC's target and ``erb+eqb`` must equal ``erb`` bit for bit."""
 
     # ---- evaluation ----
     eval_episodes: int = 100
@@ -177,7 +182,7 @@ def check_config(c: ToyConfig) -> None:
     for name, allowed in (
         ("reward_weighting", REWARD_WEIGHTINGS),
         ("step_normalisation", STEP_NORMALISATIONS),
-        ("eqb_entropy", EQB_ENTROPY),
+        ("eqb_value", EQB_VALUES),
         ("parent_return", PARENT_RETURNS),
     ):
         if getattr(c, name) not in allowed:

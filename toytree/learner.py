@@ -294,9 +294,9 @@ class LaneLearner:
         sa = state * n_actions + action
         eqb = self.eqb_slot is not None
         use_eqb = self.eqb_slot & (done == 0) if eqb else None
-        logp_expert = None
-        if eqb and c.eqb_entropy == "kept":
-            logp_expert = logp_flat[inverse * n_actions + LEFTMOST]
+        logp_expert = logp_flat[inverse * n_actions + LEFTMOST] if eqb else None
+        if eqb and c.eqb_without_next_action:
+            use_eqb = np.zeros_like(use_eqb)
         target = updates.critic_targets(
             reward=t.reward.reshape(-1)[sa],
             done=done.astype(np.float64),
@@ -308,6 +308,7 @@ class LaneLearner:
             gamma=c.resolved_gamma,
             alpha=c.alpha,
             alpha_expert=c.alpha_expert,
+            eqb_value=c.eqb_value,
         )
         index, steps = self.combine(sa, updates.td_step(q_flat[sa], target, c.q_lr))
         np.add.at(q_flat, index, steps)

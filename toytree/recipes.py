@@ -33,6 +33,10 @@ def _logaddexp(a: Array, b: Array) -> Array:
     return a.logaddexp(b) if _is_torch(a) else np.logaddexp(a, b)
 
 
+def _maximum(a: Array, b: Array) -> Array:
+    return a.maximum(b) if _is_torch(a) else np.maximum(a, b)
+
+
 def _where(mask: Array, a: Array, b: Array) -> Array:
     if _is_torch(a):
         import torch  # only reached when the caller already uses torch
@@ -105,6 +109,47 @@ def eqb_target(reward: Array, done: Array, v_eqb: Array, gamma: float) -> Array:
     return reward + gamma * (1 - done) * v_eqb
 
 
+EQB_VALUES = ("soft-max", "soft-max-minus-log2", "hard-max", "entropy-kept", "sac-plus-bonus")
+"""The values V that ``expert_row_value`` can put into y_E. ``soft-max`` is the paper's (Eq. 6);
+the others are the ablations of the EQB stability study, each one change away from it."""
+
+
+def expert_row_value(
+    variant: str,
+    q_expert_targ: Array,
+    q_pi_targ: Array,
+    logp_pi: Array,
+    alpha: float,
+    alpha_expert: float,
+    logp_expert: Array | None = None,
+) -> Array:
+    """The next-state value V in y_E = r + gamma (1 - d) V (Eq. 4) on EQB rows, by ``variant``:
+
+        soft-max             V_EQB (Eq. 6), the paper's EQB;
+        soft-max-minus-log2  V_EQB - alpha_E log 2: the soft maximum without its optimism
+                             (equal to the hard max when Q_m(s', a'_E) = Q_m(s', a~'));
+        hard-max             max(Q_m(s', a'_E), Q_m(s', a~')), the alpha_E -> 0 limit of Eq. 6;
+        entropy-kept         the appendix's value with the -alpha_E log pi terms kept (Eq. 22,
+                             ``eqb_value_with_entropy``; needs ``logp_expert`` = log pi(a'_E|s'));
+        sac-plus-bonus       Q_m(s', a~') - alpha log pi(a~'|s') + alpha_E log 2: SAC's own value
+                             (Eq. 1) plus the largest bonus the soft maximum can add, without a'_E.
+    """
+    if variant == "soft-max":
+        return eqb_value(q_expert_targ, q_pi_targ, alpha_expert)
+    if variant == "soft-max-minus-log2":
+        return eqb_value(q_expert_targ, q_pi_targ, alpha_expert) - alpha_expert * np.log(2.0)
+    if variant == "hard-max":
+        return _maximum(q_expert_targ, q_pi_targ)
+    if variant == "entropy-kept":
+        if logp_expert is None:
+            raise ValueError("entropy-kept needs log pi(a'_E|s') (logp_expert)")
+        return eqb_value_with_entropy(q_expert_targ, logp_expert, q_pi_targ, logp_pi,
+                                      alpha_expert)
+    if variant == "sac-plus-bonus":
+        return q_pi_targ - alpha * logp_pi + alpha_expert * np.log(2.0)
+    raise ValueError(f"unknown EQB value {variant!r}; choose from {', '.join(EQB_VALUES)}")
+
+
 def bootstrapped_target(
     reward: Array,
     done: Array,
@@ -115,6 +160,8 @@ def bootstrapped_target(
     gamma: float,
     alpha: float,
     alpha_expert: float,
+    variant: str = "soft-max",
+    logp_expert: Array | None = None,
 ) -> Array:
     """The per-transition target of the EQB objective L_EQB, Eq. 7:
 
@@ -122,11 +169,13 @@ def bootstrapped_target(
         y(r, s', d)    (Eq. 1, at entropy weight ``alpha``)                    elsewhere.
 
     ``use_eqb`` is a boolean mask: True on expert transitions whose next expert action a'_E
-    exists. Where it is False, ``q_expert_targ`` is ignored (any finite filler will do).
+    exists. Where it is False, ``q_expert_targ`` (and ``logp_expert``) are ignored (any finite
+    filler will do). ``variant`` replaces V_EQB by one of ``expert_row_value``'s ablations.
     """
     y = sac_target(reward, done, q_pi_targ, logp_pi, gamma, alpha)
-    y_expert = eqb_target(reward, done, eqb_value(q_expert_targ, q_pi_targ, alpha_expert), gamma)
-    return _where(use_eqb, y_expert, y)
+    v = expert_row_value(variant, q_expert_targ, q_pi_targ, logp_pi, alpha, alpha_expert,
+                         logp_expert)
+    return _where(use_eqb, eqb_target(reward, done, v, gamma), y)
 
 
 # --------------------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ VARIANTS: tuple[tuple[str, str, dict], ...] = (
     ("no policy step at the expert states of a batch", "all", {"policy_on_expert_states": False}),
     ("step normalisation: distinct", "all", {"step_normalisation": "distinct"}),
     ("step normalisation: mean", "all", {"step_normalisation": "mean"}),
-    ("EQB keeps the appendix's entropy terms", "all", {"eqb_entropy": "kept"}),
+    ("EQB keeps the appendix's entropy terms", "all", {"eqb_value": "entropy-kept"}),
     ("n = 1 SAC update per reward update", "all", {"sac_updates": 1}),
     ("n = 30 SAC updates per reward update", "all", {"sac_updates": 30}),
     ("batch size 32", "all", {"batch_size": 32}),

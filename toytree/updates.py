@@ -84,27 +84,20 @@ def critic_targets(
     gamma: float,
     alpha: float,
     alpha_expert: float,
+    eqb_value: str = "soft-max",
 ) -> np.ndarray:
     """Critic targets for a batch: Eq. 11 (SAC), and Eq. 13 (EQB) where ``use_eqb``.
 
     ``q_sampled`` and ``logp_sampled`` are Q(s', a~') and log pi(a~'|s') at a~' ~ pi(.|s');
-    ``q_expert`` is Q(s', a'_E). ``use_eqb`` None means plain SAC targets everywhere.
-    ``logp_expert`` (log pi(a'_E|s')) given means EQB keeps the appendix's entropy terms;
-    None means Eq. 13 as the paper uses it.
+    ``q_expert`` is Q(s', a'_E) and ``logp_expert`` log pi(a'_E|s') (needed by the
+    ``entropy-kept`` value only). ``use_eqb`` None means plain SAC targets everywhere;
+    ``eqb_value`` is the value on EQB rows (``recipes.expert_row_value``; the paper's is Eq. 13).
     """
     if use_eqb is None:
         return recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha)
-    if logp_expert is None:
-        return recipes.bootstrapped_target(
-            reward, done, q_sampled, logp_sampled, q_expert, use_eqb, gamma, alpha, alpha_expert
-        )
-    v_kept = recipes.eqb_value_with_entropy(
-        q_expert, logp_expert, q_sampled, logp_sampled, alpha_expert
-    )
-    return np.where(
-        use_eqb,
-        recipes.eqb_target(reward, done, v_kept, gamma),
-        recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha),
+    return recipes.bootstrapped_target(
+        reward, done, q_sampled, logp_sampled, q_expert, use_eqb, gamma, alpha, alpha_expert,
+        eqb_value, logp_expert,
     )
 
 

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Runs a queue file of IRL jobs in two lanes, one pinned process per core, at nice 10.
+# Each non-comment line of QUEUE is NAME SEED [FLAGS...]; job k goes to lane k mod 2 and
+# writes DIR/NAME/seedSEED, where DIR is the queue's folder. Every run resumes where it
+# stopped, so running the queue again continues it (finished runs return at once).
+# Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS]   (ITERATIONS default 20)
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+. .venv/bin/activate
+queue=$1 iters=${2:-20} dir=$(dirname "$1")
+lane() {  # lane index
+  local k=0
+  grep -v '^#' "$queue" | while read -r name seed flags; do
+    [[ -z $name ]] && continue
+    if (( k % 2 == $1 )); then
+      nice -n 10 taskset -c "$1" python -m mujoco_exp irl --env Hopper-v5 \
+        --demos experts/Hopper-v5/demos.npz --objective maxentirl --bootstrap erb+eqb \
+        --seed "$seed" --iterations "$iters" --eval-episodes 10 $flags \
+        --out "$dir/$name/seed$seed" < /dev/null
+    fi
+    k=$((k + 1))
+  done
+}
+lane 0 > "$dir/lane0.log" 2>&1 &
+lane 1 > "$dir/lane1.log" 2>&1 &
+wait
