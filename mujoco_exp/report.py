@@ -35,6 +35,7 @@ class Group:
     det: np.ndarray  # (seeds, iterations), cut to the shortest run
     stoch: np.ndarray
     expert: float
+    metrics: dict[str, np.ndarray]  # every other numeric metrics.csv column; NaN where absent
 
 
 def find_runs(paths: list[str]) -> list[Path]:
@@ -53,10 +54,27 @@ def find_runs(paths: list[str]) -> list[Path]:
 
 
 def method_name(config: dict) -> str:
+    """objective/bootstrap, then every option that differs from the paper's method: ``@F``
+    for an ERB fraction, ``[...]`` for EQB ablations, temperature and reward-net options.
+    A config without ``reward_net`` predates that option and used the plain ``mlp`` net."""
     name = f"{config['objective']}/{config['bootstrap']}"
     if config["bootstrap"] != "none" and config["expert_fraction"] != 0.5:
         name += f"@{config['expert_fraction']:g}"
-    return name
+    changes = []
+    if config["bootstrap"] == "erb+eqb":
+        if config.get("eqb_value", "soft-max") != "soft-max":
+            changes.append(config["eqb_value"])
+        if config.get("alpha_expert", 1.0) != 1.0:
+            changes.append(f"alpha_E={config['alpha_expert']:g}")
+        if config.get("eqb_without_next_action"):
+            changes.append("no a'_E")
+    if config.get("freeze_reward"):
+        changes.append("frozen r")
+    if config.get("auto_alpha"):
+        changes.append("auto alpha")
+    if config.get("reward_net", "mlp") != "firl":
+        changes.append(f"r(s) {config.get('reward_net', 'mlp')}")
+    return name + (f" [{', '.join(changes)}]" if changes else "")
 
 
 def load_groups(paths: list[str], expert_override: float | None = None,
@@ -89,11 +107,20 @@ def load_groups(paths: list[str], expert_override: float | None = None,
         n = min(len(rows) for _, _, rows, _ in members)
         if iterations is not None:
             n = min(n, iterations)
-        curves = {k: np.array([[float(r[f"{k}_return_mean"]) for r in rows[:n]]
-                               for _, _, rows, _ in members]) for k in ("det", "stoch")}
+        columns = {k for _, _, rows, _ in members for k in rows[0]}
+        curves = {k: np.array([[_number(r.get(k)) for r in rows[:n]]
+                               for _, _, rows, _ in members]) for k in sorted(columns)}
         groups.append(Group(env, method, members[0][1]["bootstrap"],
-                            [s for s, _, _, _ in members], curves["det"], curves["stoch"], expert))
+                            [s for s, _, _, _ in members], curves.pop("det_return_mean"),
+                            curves.pop("stoch_return_mean"), expert, curves))
     return groups
+
+
+def _number(text: str | None) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float("nan")
 
 
 def first_reach(curve: np.ndarray, level: float) -> int | None:
@@ -165,6 +192,89 @@ def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
     return lines
 
 
+def stays_fraction(curve: np.ndarray, level: float) -> float:
+    """Share of the iterations from the first one at ``level`` (inclusive) to the last that are
+    at ``level`` or above: 1 for a method that stays, NaN for one that never gets there."""
+    first = first_reach(curve, level)
+    return float("nan") if first is None else float(np.mean(curve[first - 1:] >= level))
+
+
+def loss_slope(loss: np.ndarray) -> float:
+    """Least-squares slope of the critic loss per iteration (NaN with fewer than 2 points)."""
+    ok = np.isfinite(loss)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.flatnonzero(ok) + 1.0, loss[ok], 1)[0])
+
+
+def stability_table(groups: list[Group], level: float = 0.9) -> list[str]:
+    """Markdown rows: how a method stays once it gets to ``level``, and how its critic loss
+    moves (the EQB stability study's measures), per seed."""
+    lines = [f"### Staying at {level:.0%} of the expert, and the critic loss",
+             "", "| env | method | seeds | iterations | first at level | share of later iterations "
+             "at level | critic-loss slope per iteration | critic loss, last iteration |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for g in groups:
+        last = g.det.shape[1]
+        loss = g.metrics.get("loss_q", np.full_like(g.det, np.nan))
+        first = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
+        stays = ", ".join("-" if np.isnan(v) else f"{v:.0%}"
+                          for v in (stays_fraction(c, level * g.expert) for c in g.det))
+        slopes = ", ".join(f"{round(loss_slope(seed_loss), 3) + 0.0:+.3f}" for seed_loss in loss)
+        finals = ", ".join(f"{v:.3g}" for v in loss[:, -1])
+        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {last} | {first} | {stays} | "
+                     f"{slopes} | {finals} |")
+    return lines
+
+
+DIAGNOSTIC_PANELS = (
+    ("critic loss L_Q", ("loss_q",), True),
+    ("squared TD error (solid: expert rows, dashed: learner rows)",
+     ("expert_td2", "learner_td2"), True),
+    ("Q(s, a)", ("expert_q", "learner_q"), False),
+    ("EQB bonus: V - max(Q_m(s', a'_E), Q_m(s', a~'))", ("eqb_bonus",), False),
+    ("r(s): mean on expert states minus mean on learner states", ("reward_contrast",), False),
+    ("log pi(a~'|s')", ("expert_logp_next", "learner_logp_next"), False),
+)
+
+
+def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
+    """One figure per env of the per-iteration diagnostics in metrics.csv (means over seeds);
+    runs written before the diagnostics existed have no such columns and are left out."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for env in sorted({g.env for g in groups}):
+        members = [g for g in groups if g.env == env and "expert_td2" in g.metrics]
+        if not members:
+            continue
+        fig, axes = plt.subplots(2, 3, figsize=(15, 7.5))
+        for ax, (title, columns, log) in zip(axes.flat, DIAGNOSTIC_PANELS, strict=True):
+            for colour, g in enumerate(members):
+                m = dict(g.metrics)
+                m["reward_contrast"] = m["reward_expert_mean"] - m["reward_learner_mean"]
+                for style, column in zip(("-", "--"), columns, strict=False):
+                    x = np.arange(1, m[column].shape[1] + 1)
+                    ax.plot(x, np.nanmean(m[column], 0) if np.isfinite(m[column]).any()
+                            else np.full(len(x), np.nan), style, color=f"C{colour}",
+                            label=g.method if style == "-" else None)
+            ax.set_title(title, fontsize=9)
+            ax.set_xlabel("iteration")
+            ax.xaxis.get_major_locator().set_params(integer=True)
+            if log:
+                ax.set_yscale("log")
+        axes.flat[0].legend(fontsize=7)
+        fig.tight_layout()
+        path = out / f"{env}-diagnostics.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
 def plot(groups: list[Group], out: Path) -> list[Path]:
     import matplotlib
 
@@ -205,8 +315,9 @@ def report(paths: list[str], out: str, expert_override: float | None = None,
     for level in LEVELS:
         lines += table(groups, level) + [""]
     lines += final_table(groups) + [""]
+    lines += stability_table(groups) + [""]
     text = "\n".join(lines)
     (out_dir / "report.md").write_text(text)
-    for path in plot(groups, out_dir):
+    for path in plot(groups, out_dir) + plot_diagnostics(groups, out_dir):
         text += f"\nfigure: {path}"
     return text

@@ -96,17 +96,19 @@ def test_cli_process_exit_code():
     assert "Traceback" not in proc.stderr
 
 
-def synthetic_run(root: Path, bootstrap: str, seed: int, det: list[float]) -> None:
-    run = root / f"{bootstrap}_s{seed}"
+def synthetic_run(root: Path, bootstrap: str, seed: int, det: list[float],
+                  loss_q: list[float] | None = None, **options) -> None:
+    run = root / f"{bootstrap}{''.join(map(str, options.values()))}_s{seed}"
     run.mkdir(parents=True)
     config = {"kind": "irl", "env": "Toy-v0", "objective": "maxentirl", "bootstrap": bootstrap,
-              "expert_fraction": 0.5, "seed": seed, "demos": "none.npz"}
+              "expert_fraction": 0.5, "seed": seed, "demos": "none.npz", "reward_net": "firl",
+              **options}
     (run / "config.json").write_text(json.dumps(config))
     with open(run / "metrics.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["iteration", "det_return_mean", "stoch_return_mean"])
+        w.writerow(["iteration", "det_return_mean", "stoch_return_mean", "loss_q"])
         for i, v in enumerate(det, 1):
-            w.writerow([i, v, v / 2])
+            w.writerow([i, v, v / 2, loss_q[i - 1] if loss_q else ""])
 
 
 def test_report_iterations_to_levels(tmp_path):
@@ -135,6 +137,27 @@ def test_report_iterations_to_levels(tmp_path):
     short = report([str(tmp_path)], str(tmp_path / "out4"), expert_override=100.0, iterations=4)
     assert "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | - | - |" in short.split("### ")[1]
     assert "| maxentirl/none | 3 | 4 | 25 (25%) | 20, 25, 30 |" in short.split("### ")[4]
+
+
+def test_report_stability_table_and_variant_names(tmp_path):
+    # reaches 90 at iteration 2, then 2 of the remaining 4 iterations at or above it
+    synthetic_run(tmp_path, "erb+eqb", 0, [50, 95, 40, 91, 20], [1, 2, 3, 4, 5])
+    synthetic_run(tmp_path, "erb+eqb", 1, [95, 95, 95, 95, 95], [1, 1, 1, 1, 1])
+    synthetic_run(tmp_path, "erb+eqb", 0, [10] * 5, [2, 4, 6, 8, 10], eqb_value="hard-max",
+                  alpha_expert=0.2)
+    synthetic_run(tmp_path, "erb", 0, [10] * 5, reward_net="mlp", freeze_reward=True)
+    groups = load_groups([str(tmp_path)], expert_override=100.0)
+    assert [g.method for g in groups] == [
+        "maxentirl/erb [frozen r, r(s) mlp]", "maxentirl/erb+eqb",
+        "maxentirl/erb+eqb [hard-max, alpha_E=0.2]"]
+    text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
+    stability = text.split("### ")[5]
+    # seed 0: from iteration 2 on, 95, 40, 91, 20: 2 of 4 at >= 90; its loss grows by 1 each
+    assert "| maxentirl/erb+eqb | 2 | 5 | 2, 1 | 50%, 100% | +1.000, +0.000 | 5, 1 |" in stability
+    assert "| maxentirl/erb+eqb [hard-max, alpha_E=0.2] | 1 | 5 | > 5 | - | +2.000 | 10 |" in (
+        stability)
+    assert "| maxentirl/erb [frozen r, r(s) mlp] | 1 | 5 | > 5 | - | +nan | nan |" in stability
+    assert (tmp_path / "out" / "Toy-v0.png").exists()
 
 
 def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):

@@ -101,3 +101,26 @@ def test_memory_grows_with_visited_states_only():
     rows = learner.tables.n_rows
     assert rows <= 1 + 2 * (6 + 3 * config.rollouts * 6)  # visited states, not 813,616 nodes
     assert learner.tables.q.nbytes < 2e6 and learner.tables.index.nbytes == 4 * 2 * 813_616
+
+
+def test_eqb_without_next_action_is_erb_bit_for_bit():
+    """The EQB study's plumbing identity: with no a'_E, EQB's rows get SAC's target."""
+    c = ToyConfig(iterations=30, seeds=2, branching=4, depth=3)
+    erb = learning_curves(c, "erb", [0, 1])
+    ident = learning_curves(c.with_(eqb_without_next_action=True), "erb+eqb", [0, 1])
+    np.testing.assert_array_equal(erb, ident)
+    assert not np.array_equal(erb, learning_curves(c, "erb+eqb", [0, 1]))
+
+
+@pytest.mark.parametrize("variant", ["soft-max-minus-log2", "hard-max", "entropy-kept",
+                                     "sac-plus-bonus"])
+def test_eqb_value_variants_change_the_curves(variant):
+    c = ToyConfig(iterations=30, seeds=2, branching=4, depth=3)
+    paper = learning_curves(c, "erb+eqb", [0, 1])
+    other = learning_curves(c.with_(eqb_value=variant), "erb+eqb", [0, 1])
+    assert np.isfinite(other).all() and not np.array_equal(paper, other)
+
+
+def test_unknown_eqb_value_is_refused():
+    with pytest.raises(ValueError, match="eqb-value must be one of"):
+        ToyConfig(eqb_value="max")

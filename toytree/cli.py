@@ -110,6 +110,11 @@ def build_parser() -> Parser:
     claims.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     add_config_options(claims)
 
+    study = commands.add_parser("eqb-study", help="EQB's ablations on the tree (minutes)")
+    study.add_argument("--out", default="results/toytree", help="folder for eqb_study.txt")
+    study.add_argument("--smoke", action="store_true", help="tiny settings, a few seconds")
+    add_config_options(study)
+
     run = commands.add_parser("run", help="one configuration, several seeds")
     run.add_argument("--method", default="erb+eqb", help=f"one of {', '.join(METHODS)}")
     run.add_argument("--out", default=None, help="folder for curves.csv (optional)")
@@ -206,6 +211,15 @@ def save_text(folder: str, name: str, text: str) -> None:
         )
 
 
+def command_eqb_study(args: argparse.Namespace) -> None:
+    from toytree.eqb_study import eqb_study
+
+    out = writable_folder(args.out)
+    table, _ = eqb_study(make_config(args), lambda m: print(m, file=sys.stderr))
+    print(table)
+    save_text(out, "eqb_study.txt", table)
+
+
 def command_run(args: argparse.Namespace) -> None:
     from toytree.claims import auc, show_t90, t90
     from toytree.experiments import Job, collect_curves, write_curves
@@ -242,9 +256,9 @@ def command_run(args: argparse.Namespace) -> None:
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        {"figures": command_figures, "claims": command_claims, "run": command_run}[args.command](
-            args
-        )
+        commands = {"figures": command_figures, "claims": command_claims,
+                    "eqb-study": command_eqb_study, "run": command_run}
+        commands[args.command](args)
     except (UsageError, ValueError, TrainingDiverged) as error:
         print(f"toytree: error: {error}", file=sys.stderr)
         return 2
