@@ -1,35 +1,29 @@
 """Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|demo ...``.
 
-Every bad input ends with one line on stderr and exit code 2 (no traceback).
+Every bad input ends with one line on stderr and exit code 2 (no traceback); a bug shows its
+traceback (``toytree.configcli.run_cli``, the policy of ``python -m toytree`` too).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 
-from mujoco_exp.config import (
-    DemoConfig,
-    DemosConfig,
-    ExpertConfig,
-    IRLConfig,
-    add_arguments,
-    from_arguments,
-    validate,
+from mujoco_exp.config import DemoConfig, DemosConfig, ExpertConfig, IRLConfig, validate
+from toytree.configcli import (
+    Parser,
+    comma_separated,
+    config_from_args,
+    finite_float,
+    run_cli,
 )
-from mujoco_exp.runs import UserError
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line instead of argparse's usage block
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
+from toytree.configcli import add_config_options as add_arguments
+from toytree.errors import UserError
 
 
 def _train_expert(args: argparse.Namespace) -> None:
     from mujoco_exp.expert import train_expert
 
-    config = from_arguments(args, ExpertConfig)
+    config = config_from_args(args, ExpertConfig)
     validate(config)
     run = train_expert(config)
     print(f"expert run in {run.path}")
@@ -38,7 +32,7 @@ def _train_expert(args: argparse.Namespace) -> None:
 def _demos(args: argparse.Namespace) -> None:
     from mujoco_exp.demos import record_demos
 
-    config = from_arguments(args, DemosConfig)
+    config = config_from_args(args, DemosConfig)
     validate(config)
     meta = record_demos(config)
     print(f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
@@ -50,7 +44,7 @@ def _demos(args: argparse.Namespace) -> None:
 def _irl(args: argparse.Namespace) -> None:
     from mujoco_exp.irl import run_irl
 
-    config = from_arguments(args, IRLConfig)
+    config = config_from_args(args, IRLConfig)
     validate(config)
     run = run_irl(config)
     print(f"irl run in {run.path}")
@@ -62,9 +56,10 @@ SWEEP_GRID = ("env", "seed", "objective", "bootstrap", "demos", "out")
 def _sweep(args: argparse.Namespace) -> None:
     from mujoco_exp.sweep import make_tasks, parse_methods, sweep
 
-    base = from_arguments(args, IRLConfig)
-    seeds = [int(s) for s in args.seeds.split(",")]
-    tasks = make_tasks(base, args.envs.split(","), parse_methods(args.methods), seeds,
+    base = config_from_args(args, IRLConfig, exclude=SWEEP_GRID)
+    if args.jobs < 0:
+        raise UserError(f"--jobs must be >= 0, got {args.jobs}")
+    tasks = make_tasks(base, args.envs.split(","), parse_methods(args.methods), args.seeds,
                        args.demos, args.out)
     errors = sweep(tasks, args.backend, args.jobs, args.address)
     if errors:
@@ -81,13 +76,13 @@ def _report(args: argparse.Namespace) -> None:
 def _demo(args: argparse.Namespace) -> None:
     from mujoco_exp.demo import print_status, run_demo
 
-    png = run_demo(from_arguments(args, DemoConfig), print_status)
+    png = run_demo(config_from_args(args, DemoConfig), print_status)
     print(f"demo finished; final plot {png}")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="python -m mujoco_exp", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = Parser(prog="python -m mujoco_exp", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     p = sub.add_parser("train-expert", help="train SAC on the true reward (resumable)")
     add_arguments(p, ExpertConfig)
     p.set_defaults(func=_train_expert)
@@ -101,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--envs", default="Hopper-v5", help="comma-separated env ids")
     p.add_argument("--methods", default="maxentirl:none,maxentirl:erb,maxentirl:erb+eqb",
                    help="comma-separated OBJECTIVE:BOOTSTRAP pairs")
-    p.add_argument("--seeds", default="0,1,2", help="comma-separated seeds")
+    p.add_argument("--seeds", default=[0, 1, 2], type=comma_separated(int, "integers"),
+                   help="comma-separated seeds (default: 0,1,2)")
     p.add_argument("--demos", default="experts/{env}/demos.npz",
                    help="demonstrations; {env} is replaced by the env id")
     p.add_argument("--out", default="runs/sweep", help="root of the run folders")
@@ -114,7 +110,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="curves and iterations-to-X%% tables of IRL runs")
     p.add_argument("runs", nargs="+", help="run folders, or folders holding run folders")
     p.add_argument("--out", default="results/mujoco/report", help="folder of figures + table")
-    p.add_argument("--expert-return", type=float, default=None,
+    p.add_argument("--expert-return", type=finite_float, default=None,
                    help="deterministic expert return (default: read from the demos' .json)")
     p.add_argument("--iterations", type=int, default=None,
                    help="read only each run's first N iterations (compare at a common budget)")
@@ -126,13 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
+    def run() -> None:
+        args = build_parser().parse_args(argv)
         args.func(args)
-    except (UserError, ValueError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted; the last checkpoint is kept", file=sys.stderr)
-        return 130
-    return 0
+
+    return run_cli("mujoco_exp", run, interrupted="interrupted; the last checkpoint is kept")

@@ -3,17 +3,17 @@
 Defaults are f-IRL's settings (Ni et al., 2020), which the paper keeps for every MuJoCo run
 (Section 7: "All hyperparameters remain the same as in the original f-IRL configs except for
 the entropy weight alpha on expert state EQB Q updates"). Each field's ``help`` is its
-documentation and its ``--flag`` text.
+documentation and its ``--flag`` text (``toytree.configcli`` builds the options).
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 
 OBJECTIVES = ("maxentirl", "fkl", "rkl", "js")
@@ -127,17 +127,18 @@ class DemoConfig:
 
 
 def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:
-    """Raise ValueError with a one-line message for every knob out of range, and, with
-    ``require_paths``, for a missing input or output path (a sweep's base config has none)."""
+    """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for every knob out of
+    range, and, with ``require_paths``, for a missing input or output path (a sweep's base
+    config has none)."""
     for f in dataclasses.fields(config):
         value = getattr(config, f.name)
         if isinstance(value, float) and not math.isfinite(value):
-            raise ValueError(f"--{f.name.replace('_', '-')} must be a finite number, got {value}")
+            raise ConfigError(f"--{f.name.replace('_', '-')} must be a finite number, got {value}")
     if isinstance(config, DemosConfig):
         if config.episodes < 1 or config.eval_episodes < 1:
-            raise ValueError("--episodes and --eval-episodes must be positive")
+            raise ConfigError("--episodes and --eval-episodes must be positive")
         if require_paths and (not config.expert or not config.out.endswith(".npz")):
-            raise ValueError("--expert and --out NAME.npz are required")
+            raise ConfigError("--expert and --out NAME.npz are required")
         return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
     if isinstance(config, ExpertConfig):
@@ -146,50 +147,30 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
         positive += ["iterations", "sac_steps", "learner_episodes", "horizon", "reward_hidden",
                      "reward_lr", "expert_episodes", "disc_steps", "disc_batch", "disc_lr"]
         if not 0.0 <= config.expert_fraction <= 1.0:
-            raise ValueError(f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
+            raise ConfigError(
+                f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
         if config.alpha_expert <= 0:
-            raise ValueError(f"--alpha-expert must be positive, got {config.alpha_expert}")
+            raise ConfigError(f"--alpha-expert must be positive, got {config.alpha_expert}")
         if config.objective not in OBJECTIVES:
-            raise ValueError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
+            raise ConfigError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
         for name, allowed in (("bootstrap", BOOTSTRAPS), ("reward_net", REWARD_NETS),
                               ("eqb_value", EQB_VALUES)):
             if getattr(config, name) not in allowed:
-                raise ValueError(f"unknown {name.replace('_', ' ')} {getattr(config, name)!r}; "
-                                 f"choose from {allowed}")
+                raise ConfigError(f"unknown {name.replace('_', ' ')} {getattr(config, name)!r}; "
+                                  f"choose from {allowed}")
         if require_paths and not config.demos:
-            raise ValueError("--demos is required")
+            raise ConfigError("--demos is required")
     for name in positive:
         if not getattr(config, name) > 0:
-            raise ValueError(f"--{name.replace('_', '-')} must be positive, got "
-                             f"{getattr(config, name)}")
+            raise ConfigError(f"--{name.replace('_', '-')} must be positive, got "
+                              f"{getattr(config, name)}")
     if config.alpha <= 0:
-        raise ValueError(f"--alpha must be positive, got {config.alpha}")
+        raise ConfigError(f"--alpha must be positive, got {config.alpha}")
     if not 0.0 <= config.gamma < 1.0:
-        raise ValueError(f"--gamma must be in [0, 1), got {config.gamma}")
+        raise ConfigError(f"--gamma must be in [0, 1), got {config.gamma}")
     if config.random_steps < 0 or config.checkpoint_buffer < 0:
-        raise ValueError("--random-steps and --checkpoint-buffer must be >= 0")
+        raise ConfigError("--random-steps and --checkpoint-buffer must be >= 0")
     if config.device not in ("auto", "cpu", "cuda") and not config.device.startswith("cuda:"):
-        raise ValueError(f"unknown device {config.device!r}; use auto, cpu or cuda")
+        raise ConfigError(f"unknown device {config.device!r}; use auto, cpu or cuda")
     if require_paths and not getattr(config, "out", "x"):
-        raise ValueError("--out is required")
-
-
-def add_arguments(parser: argparse.ArgumentParser, config_type: type,
-                  exclude: tuple[str, ...] = ()) -> None:
-    """One ``--flag`` per dataclass field (but ``exclude``), with the field's help and default."""
-    for f in dataclasses.fields(config_type):
-        if f.name in exclude:
-            continue
-        flag = "--" + f.name.replace("_", "-")
-        if f.type in ("bool", bool):
-            parser.add_argument(flag, action="store_true", help=f.metadata["help"])
-            continue
-        kind = {"int": int, "float": float, "str": str}[str(f.type)]
-        parser.add_argument(flag, type=kind, default=f.default, help=f.metadata["help"] +
-                            f" (default: {f.default})", choices=f.metadata.get("choices"))
-
-
-def from_arguments(args: argparse.Namespace, config_type: type) -> Any:
-    """The config from parsed flags; excluded fields keep their defaults."""
-    fields = dataclasses.fields(config_type)
-    return config_type(**{f.name: getattr(args, f.name) for f in fields if hasattr(args, f.name)})
+        raise ConfigError("--out is required")

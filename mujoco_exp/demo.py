@@ -17,8 +17,8 @@ from pathlib import Path
 
 from mujoco_exp.config import DemoConfig, IRLConfig, validate
 from mujoco_exp.report import load_groups, plot
-from mujoco_exp.runs import UserError
 from mujoco_exp.sweep import make_tasks, run_task
+from toytree.errors import ConfigError, UserError
 
 
 def demo_tasks(config: DemoConfig) -> list[IRLConfig]:
@@ -37,7 +37,7 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
     seconds; ``on_update(png, status)`` is called after each redraw (a notebook displays the
     picture there). Returns the PNG's path."""
     if config.refresh <= 0:  # iterations and eval episodes are checked by ``validate``
-        raise ValueError(f"--refresh must be positive, got {config.refresh}")
+        raise ConfigError(f"--refresh must be positive, got {config.refresh}")
     tasks = demo_tasks(config)
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -39,7 +39,8 @@ import numpy as np
 from mujoco_exp.config import DemosConfig
 from mujoco_exp.envs import STREAM_DEMOS, dims, episode_seed, evaluate, make_env
 from mujoco_exp.expert import load_actor_file
-from mujoco_exp.runs import UserError, atomic_write_bytes, atomic_write_json
+from mujoco_exp.runs import atomic_write_bytes, atomic_write_json
+from toytree.errors import UserError
 
 SCHEMA = "mujoco_exp.demos/1"
 FIELDS = {"obs": np.float32, "actions": np.float32, "rewards": np.float32,

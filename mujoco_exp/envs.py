@@ -11,7 +11,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 
 Policy = Callable[[np.ndarray], np.ndarray]
 

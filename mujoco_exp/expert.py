@@ -23,8 +23,9 @@ from mujoco_exp.config import ExpertConfig
 from mujoco_exp.envs import evaluate
 from mujoco_exp.learner import Learner
 from mujoco_exp.nets import Actor, NumpyActor
-from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
+from mujoco_exp.runs import RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import UpdateInfo
+from toytree.errors import UserError
 
 
 def save_actor(run: RunDir, learner: Learner, name: str = "actor.pt") -> None:

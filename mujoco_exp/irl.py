@@ -31,8 +31,9 @@ from mujoco_exp.objectives import (
     maxentirl_loss,
     train_discriminator,
 )
-from mujoco_exp.runs import RunDir, UserError, atomic_write_bytes, check_finite
+from mujoco_exp.runs import RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import ROW_STATS, UpdateInfo
+from toytree.errors import UserError
 from toytree.recipes import erb_batch
 
 STREAM_IRL = 7

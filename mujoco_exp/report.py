@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from mujoco_exp.demos import expert_return
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 
 LEVELS = (0.5, 0.7, 0.9)
 FINAL_WINDOW = 5  # iterations averaged for the "where does it end" table

@@ -20,9 +20,7 @@ from typing import Any
 
 import torch
 
-
-class UserError(Exception):
-    """A bad input or a stopped run: reported as one line on stderr, exit code 2."""
+from toytree.errors import UserError
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:

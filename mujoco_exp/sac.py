@@ -16,7 +16,7 @@ import torch
 
 from mujoco_exp.config import SACConfig
 from mujoco_exp.nets import Actor, NumpyActor, TwinQ
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 from toytree.recipes import bootstrapped_target, eqb_mixing_weight, expert_row_value
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Protocol
 
 from mujoco_exp.config import BOOTSTRAPS, OBJECTIVES, IRLConfig, validate
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 
 
 def run_task(config: IRLConfig) -> str:
@@ -30,7 +30,7 @@ def run_task(config: IRLConfig) -> str:
 
     try:
         run_irl(config, progress=False)
-    except (UserError, ValueError) as e:
+    except UserError as e:  # anything else is a bug: it propagates with its traceback
         return f"{config.out}: {e}"
     return ""
 

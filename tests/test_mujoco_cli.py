@@ -13,7 +13,7 @@ from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 
 ENV = "InvertedPendulum-v5"
 TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--random-steps",
@@ -60,11 +60,8 @@ def test_bad_knobs_and_files(demos, tmp_path, capsys):
     fails_with(capsys, ["report", str(tmp_path), "--iterations", "0"], "must be positive")
     fails_with(capsys, ["sweep", "--methods", "maxentirl:bogus", "--demos", str(demos)],
                "bad method")
-    for argv in (irl_args(demos, out, "--objective", "bogus"), ["train-expert", "--steps", "x"]):
-        with pytest.raises(SystemExit) as e:
-            main(argv)
-        assert e.value.code == 2
-        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    fails_with(capsys, irl_args(demos, out, "--objective", "bogus"), "invalid choice: 'bogus'")
+    fails_with(capsys, ["train-expert", "--steps", "x"], "invalid int value: 'x'")
 
 
 def test_run_folder_with_other_config_is_refused(demos, tmp_path, capsys):
@@ -92,7 +89,7 @@ def test_cli_process_exit_code():
                            "NoSuchEnv-v0", "--out", "/tmp/never-written"],
                           capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.strip().startswith("error: unknown env id 'NoSuchEnv-v0'")
+    assert proc.stderr.strip().startswith("mujoco_exp: error: unknown env id 'NoSuchEnv-v0'")
     assert "Traceback" not in proc.stderr
 
 

@@ -20,7 +20,7 @@ from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
 from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
 from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl
-from mujoco_exp.runs import UserError
+from toytree.errors import UserError
 
 ENV = "InvertedPendulum-v5"
 TIMING = {"sac_s", "iteration_s"}

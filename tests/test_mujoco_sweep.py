@@ -7,8 +7,8 @@ import pytest
 
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import smoke_demos
-from mujoco_exp.runs import UserError
 from mujoco_exp.sweep import make_tasks, parse_methods, sweep
+from toytree.errors import UserError
 
 ENV = "InvertedPendulum-v5"
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from toytree.errors import UserError
 from toytree.experiments import Curves
 
 MUCH_FASTER = 1.5  # "much faster": at least 1.5 times fewer iterations to 90%
@@ -80,9 +81,9 @@ class ClaimChecker:
         self.curves = curves
         tree = np.array(curves.experiment) == "tree"
         if not tree.any():
-            raise ValueError("the curves hold no tree-grid experiment")
+            raise UserError("the curves hold no tree-grid experiment")
         if not (np.array(curves.experiment) == "shaky").any():
-            raise ValueError("the curves hold no shaky-hands experiment")
+            raise UserError("the curves hold no shaky-hands experiment")
         self.branchings = sorted(set(curves.branching[tree].tolist()))
         self.lrs = sorted(set(curves.policy_lr[tree].tolist()))
         self.expert = float(curves.depth[0])  # the demonstration's return is the depth
@@ -92,7 +93,7 @@ class ClaimChecker:
     def tree(self, b: int, lr: float, method: str) -> np.ndarray:
         found = self.curves.select(experiment="tree", branching=b, policy_lr=lr, method=method)
         if len(found) == 0:
-            raise ValueError(f"the curves lack tree runs of {method} at b={b}, eta_pi={lr:g}")
+            raise UserError(f"the curves lack tree runs of {method} at b={b}, eta_pi={lr:g}")
         return found
 
     def header(self) -> str:
@@ -196,7 +197,7 @@ class ClaimChecker:
             for m in ("bc", "maxentirl", "erb", "erb+eqb")
         }
         if any(len(v) == 0 for v in level.values()):
-            raise ValueError("the curves lack some shaky-hands methods")
+            raise UserError("the curves lack some shaky-hands methods")
         below = {m: beats(level["bc"], level[m], lower_is_better=True) for m in ("erb", "erb+eqb")}
         line = ", ".join(f"{m} {show(v, 2)}" for m, v in level.items())
         return Claim(

@@ -1,87 +1,33 @@
-"""``python -m toytree figures | claims | run``: the toy experiments from the command line.
+"""``python -m toytree figures | claims | eqb-study | run``: the toy experiments.
 
-Every ToyConfig field is also an option (``--field-name``), so the dataclass is the one
-source of truth. Bad input ends with one line on stderr and exit code 2, never a traceback;
-outputs are staged in a temporary folder and moved into place only when everything succeeded.
+Every ToyConfig field is also an option (``--field-name``, built by ``toytree.configcli``), so
+the dataclass is the one source of truth. Bad input ends with one line on stderr and exit code
+2 (``toytree.configcli.run_cli``); a bug shows its traceback. Outputs are staged in a temporary
+folder and moved into place only when everything succeeded.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
-import functools
-import inspect
 import os
-import re
 import sys
 import tempfile
-import types
-import typing
-from dataclasses import MISSING, fields
 
 import numpy as np
 
 from toytree.config import METHODS, ToyConfig
-from toytree.runs import TrainingDiverged
+from toytree.configcli import Parser, config_from_args, run_cli
+from toytree.configcli import add_config_options as add_dataclass_options
+from toytree.errors import UserError
 
 SMOKE = {"iterations": 20, "sac_updates": 2, "rollouts": 4, "eval_episodes": 16, "seeds": 2}
 FIGURES = ("tree_mdp.png", "shaky_hands.png", "curves.csv")
 
 
-class UsageError(Exception):
-    """Bad input: reported as one line, exit code 2."""
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> typing.NoReturn:
-        raise UsageError(message)
-
-
-@functools.cache
-def field_help() -> dict[str, str]:
-    """The first sentence of each ToyConfig field's docstring, read from the source."""
-    tree = ast.parse(inspect.getsource(ToyConfig))
-    body = tree.body[0].body
-    found = {}
-    for field_node, doc in zip(body, body[1:], strict=False):
-        if isinstance(field_node, ast.AnnAssign) and isinstance(doc, ast.Expr):
-            text = re.sub(r"^Open\.\s*", "(open) ", " ".join(str(doc.value.value).split()))
-            found[field_node.target.id] = re.split(r"(?<!Eq)\.\s+(?=[A-Z(`])", text)[0]
-    return found
-
-
 def add_config_options(parser: argparse.ArgumentParser) -> None:
     """One option per ToyConfig field; only the options given end up in the namespace."""
-    group = parser.add_argument_group("ToyConfig fields (documented in toytree/config.py)")
-    for f in fields(ToyConfig):
-        flag = "--" + f.name.replace("_", "-")
-        hint = typing.get_type_hints(ToyConfig)[f.name]
-        default = f.default if f.default is not MISSING else None
-        help_text = f"{field_help().get(f.name, '')} (default {default})".replace("%", "%%")
-        if hint is bool:
-            group.add_argument(
-                flag,
-                dest=f.name,
-                action=argparse.BooleanOptionalAction,
-                default=argparse.SUPPRESS,
-                help=help_text,
-            )
-        elif typing.get_origin(hint) is tuple:
-            element = typing.get_args(hint)[0]
-            group.add_argument(
-                flag,
-                dest=f.name,
-                type=element,
-                nargs="+",
-                default=argparse.SUPPRESS,
-                help=help_text,
-            )
-        else:
-            if isinstance(hint, types.UnionType):  # int | None
-                hint = next(a for a in typing.get_args(hint) if a is not type(None))
-            group.add_argument(
-                flag, dest=f.name, type=hint, default=argparse.SUPPRESS, help=help_text
-            )
+    add_dataclass_options(parser, ToyConfig,
+                          title="ToyConfig fields (documented in toytree/config.py)")
 
 
 def build_parser() -> Parser:
@@ -124,21 +70,19 @@ def build_parser() -> Parser:
 
 
 def make_config(args: argparse.Namespace) -> ToyConfig:
-    given = {f.name: getattr(args, f.name) for f in fields(ToyConfig) if hasattr(args, f.name)}
-    for name, value in given.items():
-        if isinstance(value, list):
-            given[name] = tuple(value)
-    base = SMOKE if getattr(args, "smoke", False) else {}
-    return ToyConfig(**{**base, **given})
+    """The options given over ``--smoke``'s settings over ToyConfig's defaults."""
+    return config_from_args(args, ToyConfig, SMOKE if getattr(args, "smoke", False) else {})
 
 
 def writable_folder(path: str) -> str:
+    if not path:
+        raise UserError("--out must name a folder, got ''")
     try:
         os.makedirs(path, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path):
             pass
     except OSError as error:
-        raise UsageError(f"cannot write to output folder {path!r}: {error.strerror}") from None
+        raise UserError(f"cannot write to output folder {path!r}: {error.strerror}") from None
     return path
 
 
@@ -155,7 +99,7 @@ def command_figures(args: argparse.Namespace) -> None:
     config = make_config(args)
     out = writable_folder(args.out)
     if args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
     curves = run_experiments(config, range(config.seeds), args.workers)
     with tempfile.TemporaryDirectory(dir=out, prefix=".staging-") as stage:
         write_curves(curves, os.path.join(stage, "curves.csv"))
@@ -227,8 +171,8 @@ def command_run(args: argparse.Namespace) -> None:
 
     config = make_config(args)
     if args.method not in METHODS:
-        raise UsageError(f"unknown method {args.method!r}; choose from {', '.join(METHODS)}")
-    out = writable_folder(args.out) if args.out else None
+        raise UserError(f"unknown method {args.method!r}; choose from {', '.join(METHODS)}")
+    out = writable_folder(args.out) if args.out is not None else None
     seeds = tuple(range(config.seeds))
     with np.errstate(all="ignore"):
         returns, errors, _ = train_lanes(config, args.method, seeds)
@@ -254,20 +198,11 @@ def command_run(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    try:
+    commands = {"figures": command_figures, "claims": command_claims,
+                "eqb-study": command_eqb_study, "run": command_run}
+
+    def run() -> None:
         args = build_parser().parse_args(argv)
-        commands = {"figures": command_figures, "claims": command_claims,
-                    "eqb-study": command_eqb_study, "run": command_run}
         commands[args.command](args)
-    except (UsageError, ValueError, TrainingDiverged) as error:
-        print(f"toytree: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("toytree: interrupted", file=sys.stderr)
-        return 130
-    except SystemExit as done:  # --help and --version print and exit 0 through argparse
-        return int(done.code or 0)
-    except Exception as error:  # a bug: still one line, but say so
-        print(f"toytree: internal error: {type(error).__name__}: {error}", file=sys.stderr)
-        return 1
-    return 0
+
+    return run_cli("toytree", run)

@@ -8,8 +8,9 @@ docstring says what was chosen and why. Nothing here is tuned to make a claim pa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 
+from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 from toytree.tree import check_tree_knobs
 
@@ -38,7 +39,7 @@ class ToyConfig:
     """Open. Episode step limit; ``None`` means ``2 * depth``. It never binds without the parent
     action (a leaf comes after ``depth`` steps); with it, 2 * depth leaves room to recover from a
     few slips, like the time limit of a MuJoCo task leaves room for mistakes."""
-    parent_return: str = "deepest"
+    parent_return: str = field(default="deepest", metadata={"choices": PARENT_RETURNS})
     """Open. The true return under the parent action: ``deepest`` pays each leftmost-path
     level's reward once per episode, which equals the deepest path level reached (the return of
     TreeMDP.step); ``final`` is the path level of the node where the episode ends. Neither can be
@@ -96,7 +97,9 @@ class ToyConfig:
     initial value is no knob.)"""
 
     # ---- choices that decide the outcome (open) ----
-    reward_weighting: str = "per_trajectory"
+    reward_weighting: str = field(
+        default="per_trajectory", metadata={"choices": REWARD_WEIGHTINGS}
+    )
     """Open. Eq. 16 as Algorithm 1's gradient E_{B_E}[grad r] - E_{B_L}[grad r], with each side
     averaged over its trajectories: an expert pair gains eta_r per demonstration, a learner pair
     loses eta_r times its visits per rollout. It is Eq. 16 literally when one learner rollout is
@@ -107,13 +110,13 @@ class ToyConfig:
     policy_on_expert_states: bool = True
     """Open. Update the policy at the expert states of an ERB batch too: Algorithm 1 updates the
     critic and the actor on the whole mixed batch B_P = B_E u B_P."""
-    step_normalisation: str = "sum"
+    step_normalisation: str = field(default="sum", metadata={"choices": STEP_NORMALISATIONS})
     """Open. How the per-transition steps of Eq. 12 and Eq. 15 combine in a batch: ``sum`` applies
     each sampled transition's update as written (a state sampled k times gets k steps),
     ``distinct`` gives each distinct (s, a) (Q) or s (policy) one step with the mean target or
     gradient, ``mean`` divides every step by the batch size (autograd on a mean loss). Eq. 12
     and 15 are written per transition, hence ``sum``."""
-    eqb_value: str = "soft-max"
+    eqb_value: str = field(default="soft-max", metadata={"choices": EQB_VALUES})
     """The value on EQB rows (``toytree.recipes.expert_row_value``). ``soft-max``: V_EQB of Eq. 6
     (the toy's Eq. 13) as the paper uses it. Ablations: ``entropy-kept`` (the appendix's closed
     form before the -alpha log pi terms are removed, Eq. 22), ``soft-max-minus-log2``,
@@ -160,25 +163,26 @@ class ToyConfig:
 
 
 def check_config(c: ToyConfig) -> None:
-    """Raise ``ValueError`` with a one-line message for any knob out of range."""
+    """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for any knob out of
+    range."""
     check_tree_knobs(c.branching, c.depth, c.shaky, c.resolved_horizon)
     if not (math.isfinite(c.resolved_gamma) and 0.0 <= c.resolved_gamma <= 1.0):
-        raise ValueError(f"gamma must be in [0, 1], got {c.gamma}")
+        raise ConfigError(f"gamma must be in [0, 1], got {c.gamma}")
     for name in ("q_lr", "reward_lr", "policy_lr", "shaky_policy_lr"):
         value = getattr(c, name)
         if not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name.replace('_', '-')} must be a finite number >= 0, got {value}")
+            raise ConfigError(f"{name.replace('_', '-')} must be a finite number >= 0, got {value}")
     for name in ("alpha", "alpha_expert"):
         if not (math.isfinite(getattr(c, name)) and getattr(c, name) > 0):
-            raise ValueError(f"{name.replace('_', '-')} must be > 0, got {getattr(c, name)}")
+            raise ConfigError(f"{name.replace('_', '-')} must be > 0, got {getattr(c, name)}")
     for name in ("iterations", "sac_updates", "batch_size", "rollouts", "eval_episodes", "seeds"):
         value = getattr(c, name)
         if int(value) != value or value < 1:
-            raise ValueError(f"{name.replace('_', '-')} must be an integer >= 1, got {value}")
+            raise ConfigError(f"{name.replace('_', '-')} must be an integer >= 1, got {value}")
     if not 0.0 <= c.expert_fraction <= 1.0:
-        raise ValueError(f"expert-fraction must be in [0, 1], got {c.expert_fraction}")
+        raise ConfigError(f"expert-fraction must be in [0, 1], got {c.expert_fraction}")
     if not 0.0 <= c.shaky_probability < 1.0:
-        raise ValueError(f"shaky-probability must be in [0, 1), got {c.shaky_probability}")
+        raise ConfigError(f"shaky-probability must be in [0, 1), got {c.shaky_probability}")
     for name, allowed in (
         ("reward_weighting", REWARD_WEIGHTINGS),
         ("step_normalisation", STEP_NORMALISATIONS),
@@ -187,15 +191,15 @@ def check_config(c: ToyConfig) -> None:
     ):
         if getattr(c, name) not in allowed:
             value, choices = getattr(c, name), ", ".join(allowed)
-            raise ValueError(f"{name.replace('_', '-')} must be one of {choices}, got {value!r}")
+            raise ConfigError(f"{name.replace('_', '-')} must be one of {choices}, got {value!r}")
     for value in (c.init_q, c.init_reward):
         if not math.isfinite(value):
-            raise ValueError(f"initial values must be finite, got {value}")
+            raise ConfigError(f"initial values must be finite, got {value}")
 
 
 def check_method(method: str) -> None:
     if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
+        raise ConfigError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
 
 
 def field_names() -> list[str]:

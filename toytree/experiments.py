@@ -16,6 +16,7 @@ import numpy as np
 from tqdm import tqdm
 
 from toytree.config import ToyConfig
+from toytree.errors import UserError
 from toytree.runs import train_lanes
 
 TREE_METHODS = ("maxentirl", "erb", "erb+eqb")
@@ -237,16 +238,16 @@ def write_curves(curves: Curves, path: str) -> None:
 
 
 def read_curves(path: str) -> Curves:
-    """Read ``curves.csv``; ``ValueError`` with a one-line reason if it is missing or corrupt."""
+    """Read ``curves.csv``; ``UserError`` with a one-line reason if it is missing or corrupt."""
     if not os.path.isfile(path):
-        raise ValueError(f"no curves file at {path}")
+        raise UserError(f"no curves file at {path}")
     with open(path) as f:
         header = f.readline().strip()
         if header != ",".join(COLUMNS):
-            raise ValueError(f"{path} is not a toytree curves.csv (header {header[:80]!r})")
+            raise UserError(f"{path} is not a toytree curves.csv (header {header[:80]!r})")
         lines = f.read().split()
     if not lines:
-        raise ValueError(f"{path} holds no curves")
+        raise UserError(f"{path} holds no curves")
     try:
         fields = np.array([line.split(",") for line in lines])
         if fields.ndim != 2 or fields.shape[1] != len(COLUMNS):
@@ -256,15 +257,15 @@ def read_curves(path: str) -> Curves:
         ints = fields[:, [1, 2, 6]].astype(int)
         floats = fields[:, [3, 4]].astype(float)
     except ValueError:
-        raise ValueError(f"{path} is corrupt (unparsable rows)") from None
+        raise UserError(f"{path} is corrupt (unparsable rows)") from None
     starts = np.flatnonzero(iteration == 0)
     n_iterations = int(iteration.max()) + 1
     if len(lines) != len(starts) * n_iterations or not np.array_equal(
         iteration, np.tile(np.arange(n_iterations), len(starts))
     ):
-        raise ValueError(f"{path} is corrupt (every curve needs iterations 0..{n_iterations - 1})")
+        raise UserError(f"{path} is corrupt (every curve needs iterations 0..{n_iterations - 1})")
     if not np.isfinite(value).all():
-        raise ValueError(f"{path} holds non-finite returns")
+        raise UserError(f"{path} holds non-finite returns")
     return Curves(
         experiment=[str(x) for x in fields[starts, 0]],
         branching=ints[starts, 0],

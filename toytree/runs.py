@@ -9,12 +9,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from toytree.config import ToyConfig
+from toytree.errors import UserError
 from toytree.learner import LaneLearner, make_tree
 from toytree.updates import softmax_parts
 
 
-class TrainingDiverged(ArithmeticError):
-    """A learner produced a non-finite value (for example with a huge learning rate)."""
+class TrainingDiverged(UserError, ArithmeticError):
+    """A learner produced a non-finite value (for example with a huge learning rate): the
+    settings are out of the range where the method works, so it is reported like bad input."""
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from toytree.errors import ConfigError
+
 INDEX_BYTES_LIMIT = 1 << 30
 
 
@@ -29,7 +31,7 @@ class Tables:
         init_reward: float,
     ) -> None:
         if 4 * n_lanes * n_internal > INDEX_BYTES_LIMIT:
-            raise ValueError(
+            raise ConfigError(
                 f"a tree with {n_internal} inner nodes is too large for {n_lanes} learners"
             )
         self.n_internal = n_internal

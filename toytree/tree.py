@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from toytree.errors import ConfigError
+
 LEFTMOST = 0  # the expert's action and the only rewarded one
 
 
@@ -185,14 +187,15 @@ class TreeMDP:
 
 
 def check_tree_knobs(branching: int, depth: int, shaky: float, horizon: int) -> None:
-    """Raise ``ValueError`` with a one-line message for a tree that cannot be built."""
+    """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for a tree that cannot
+    be built."""
     if int(branching) != branching or branching < 2:
-        raise ValueError(f"branching must be an integer >= 2, got {branching}")
+        raise ConfigError(f"branching must be an integer >= 2, got {branching}")
     if int(depth) != depth or depth < 1:
-        raise ValueError(f"depth must be an integer >= 1, got {depth}")
+        raise ConfigError(f"depth must be an integer >= 1, got {depth}")
     if not 0.0 <= shaky < 1.0:
-        raise ValueError(f"shaky must be in [0, 1), got {shaky}")
+        raise ConfigError(f"shaky must be in [0, 1), got {shaky}")
     if int(horizon) != horizon or horizon < depth:
-        raise ValueError(f"horizon must be an integer >= depth ({depth}), got {horizon}")
+        raise ConfigError(f"horizon must be an integer >= depth ({depth}), got {horizon}")
     if branching ** (depth + 1) >= 2**62:
-        raise ValueError(f"a tree with branching {branching} and depth {depth} is too large")
+        raise ConfigError(f"a tree with branching {branching} and depth {depth} is too large")
