@@ -3,9 +3,10 @@
 Runs are grouped by env and method (objective, bootstrap and, for ERB, the expert fraction).
 For a group, the iterations to reach a level L (50, 70, 90% of the deterministic expert
 return) is the first iteration at which the *mean over seeds* of the deterministic return
-reaches L (the paper's curves are seed means); a group that never reaches L counts as
-"> its last iteration". Its spread: each seed's own first iteration at L, and, with at least
-``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
+reaches L (the paper's curves are seed means; ``toytree.levels.first_at_or_above``, NaN for
+never); a group that never reaches L is shown as "> its last iteration". Its spread: each
+seed's own first iteration at L, and, with at least ``MIN_SEEDS_FOR_CI`` seeds, a 95%
+bootstrap interval over resampled seeds.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from mujoco_exp.demos import expert_return
 from toytree.errors import UserError
+from toytree.levels import first_at_or_above
 
 LEVELS = (0.5, 0.7, 0.9)
 FINAL_WINDOW = 5  # iterations averaged for the "where does it end" table
@@ -123,10 +125,10 @@ def _number(text: str | None) -> float:
         return float("nan")
 
 
-def first_reach(curve: np.ndarray, level: float) -> int | None:
-    """1-based first iteration with curve >= level, or None when never reached."""
-    hits = np.flatnonzero(curve >= level)
-    return int(hits[0]) + 1 if len(hits) else None
+def first_reach(curve: np.ndarray, level: float) -> float:
+    """First iteration (metrics.csv rows are iterations 1, 2, ...) with curve >= level; NaN
+    when never reached."""
+    return float(first_at_or_above(curve, level, start=1))
 
 
 def bootstrap_interval(det: np.ndarray, level: float, rng: np.random.Generator,
@@ -135,19 +137,20 @@ def bootstrap_interval(det: np.ndarray, level: float, rng: np.random.Generator,
     (a resample that never reaches the level counts as last iteration + 1)."""
     last = det.shape[1]
     picks = rng.integers(0, len(det), (n_boot, len(det)))
-    crossings = [first_reach(det[p].mean(0), level) or last + 1 for p in picks]
+    crossings = np.array([first_reach(det[p].mean(0), level) for p in picks])
+    crossings[np.isnan(crossings)] = last + 1
     lo, hi = np.percentile(crossings, [2.5, 97.5])
     return float(lo), float(hi)
 
 
-def fmt_iters(value: int | None, last: int) -> str:
-    return str(value) if value is not None else f"> {last}"
+def fmt_iters(value: float, last: int) -> str:
+    return f"> {last}" if np.isnan(value) else str(int(value))
 
 
-def speedup(base: int | None, base_last: int, ours: int | None, our_last: int) -> str:
-    if ours is None:
-        return "n/a" if base is None else f"< {base / our_last:.2f}x"
-    if base is None:
+def speedup(base: float, base_last: int, ours: float, our_last: int) -> str:
+    if np.isnan(ours):
+        return "n/a" if np.isnan(base) else f"< {base / our_last:.2f}x"
+    if np.isnan(base):
         return f"> {base_last / ours:.2f}x"
     return f"{base / ours:.2f}x"
 
@@ -196,7 +199,7 @@ def stays_fraction(curve: np.ndarray, level: float) -> float:
     """Share of the iterations from the first one at ``level`` (inclusive) to the last that are
     at ``level`` or above: 1 for a method that stays, NaN for one that never gets there."""
     first = first_reach(curve, level)
-    return float("nan") if first is None else float(np.mean(curve[first - 1:] >= level))
+    return float("nan") if np.isnan(first) else float(np.mean(curve[int(first) - 1:] >= level))
 
 
 def loss_slope(loss: np.ndarray) -> float:

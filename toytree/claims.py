@@ -23,6 +23,7 @@ import numpy as np
 
 from toytree.errors import UserError
 from toytree.experiments import Curves
+from toytree.levels import first_at_or_above
 
 MUCH_FASTER = 1.5  # "much faster": at least 1.5 times fewer iterations to 90%
 PLATEAU_FRACTION = 0.1
@@ -43,9 +44,10 @@ class Claim:
 
 
 def t90(curves: np.ndarray, expert: float) -> np.ndarray:
-    """Per seed: first iteration with return >= 0.9 expert (budget + 1 if never)."""
-    reached = curves >= 0.9 * expert
-    return np.where(reached.any(axis=1), reached.argmax(axis=1), curves.shape[1]).astype(float)
+    """Per seed: first iteration with return >= 0.9 expert, censored at budget + 1 if never
+    (the convention of the module docstring, which means and ratios rely on)."""
+    first = first_at_or_above(curves, 0.9 * expert)
+    return np.where(np.isnan(first), curves.shape[1], first)
 
 
 def auc(curves: np.ndarray, expert: float) -> np.ndarray:

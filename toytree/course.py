@@ -30,6 +30,7 @@ from toytree import (
     learning_curves,
     recipes,
 )
+from toytree.levels import first_at_or_above
 from toytree.plots import band
 
 SMOKE_ENV = "COURSE_SMOKE"
@@ -231,7 +232,7 @@ def curves_summary(
     for method, curve_set in curve_sets.items():
         final, last = curve_set[:, -1], curve_set.shape[1] - 1
         cells = "".join(
-            f"<td>{_iterations_text(iterations_to(curve_set, f * expert), last)}</td>"
+            f"<td>{_iterations_text(first_at_or_above(curve_set, f * expert), last)}</td>"
             for f in fractions
         )
         rows.append(

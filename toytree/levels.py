@@ -1,0 +1,23 @@
+"""The first iteration at which a learning curve reaches a level: the paper's Tables 2-4 metric.
+
+One function for the toy (claims' T90, the course's tables) and for MuJoCo (``report``), with
+one meaning of "never": NaN. How a table shows or censors "never" (">1000", "> 60", budget + 1
+in a mean) stays with the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def first_at_or_above(curves: np.ndarray, level: float, start: int = 0) -> np.ndarray:
+    """Per curve (the last axis: iterations ``start``, ``start + 1``, ...), the first iteration
+    whose value is ``>= level``, as a float; NaN where no iteration is.
+
+    ``start`` is the iteration number of the first entry: 0 for toytree curves (entry 0 is
+    before learning), 1 for metrics.csv rows (row 1 is after the first iteration). A 1-D curve
+    gives a 0-d array (``float()`` of it is the number).
+    """
+    reached = np.asarray(curves) >= level
+    first = (reached.argmax(axis=-1) + start).astype(np.float64)
+    return np.where(reached.any(axis=-1), first, np.nan)
