@@ -20,22 +20,35 @@ Public API (stable; names may be added, not changed):
 - ``soft_value_iteration(mdp, reward=None, alpha=1.0, gamma=1.0) -> SoftSolution`` (dense
   ``q``, ``v``, ``policy`` over the inner nodes; ``reward`` defaults to ``path_reward(mdp)``).
 
-Command line: ``python -m toytree figures | claims | run`` (see ``python -m toytree -h``).
+Command line: ``python -m toytree figures | claims | eqb-study | run`` (see
+``python -m toytree -h``).
+
+Importing ``toytree`` (or ``toytree.recipes``, which ``mujoco_exp`` uses) loads none of this:
+each name is imported from its module when first used (module ``__getattr__``).
 """
 
-from toytree.config import METHODS, ToyConfig
-from toytree.reference import SoftSolution, path_reward, soft_value_iteration
-from toytree.runs import (
-    Snapshot,
-    TrainingDiverged,
-    TrainResult,
-    expert_return,
-    learning_curves,
-    train,
-)
-from toytree.tree import TreeMDP
+from __future__ import annotations
 
-__all__ = [
+import importlib
+from typing import TYPE_CHECKING, Any
+
+# Where each public name lives; ``from toytree import ToyConfig`` imports toytree.config then.
+_HOMES = {
+    "METHODS": "toytree.config",
+    "ToyConfig": "toytree.config",
+    "SoftSolution": "toytree.reference",
+    "path_reward": "toytree.reference",
+    "soft_value_iteration": "toytree.reference",
+    "Snapshot": "toytree.runs",
+    "TrainingDiverged": "toytree.runs",
+    "TrainResult": "toytree.runs",
+    "expert_return": "toytree.runs",
+    "learning_curves": "toytree.runs",
+    "train": "toytree.runs",
+    "TreeMDP": "toytree.tree",
+}
+
+__all__ = [  # a literal list, so linters see the names the lazy imports below provide
     "METHODS",
     "Snapshot",
     "SoftSolution",
@@ -49,3 +62,30 @@ __all__ = [
     "soft_value_iteration",
     "train",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        # An AttributeError lets ``from toytree import recipes`` import the submodule.
+        raise AttributeError(f"module 'toytree' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_HOMES[name]), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOMES))
+
+
+if TYPE_CHECKING:  # for type checkers and editors; never run
+    from toytree.config import METHODS, ToyConfig
+    from toytree.reference import SoftSolution, path_reward, soft_value_iteration
+    from toytree.runs import (
+        Snapshot,
+        TrainingDiverged,
+        TrainResult,
+        expert_return,
+        learning_curves,
+        train,
+    )
+    from toytree.tree import TreeMDP
