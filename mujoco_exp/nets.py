@@ -3,7 +3,8 @@
 The twin critics are one module holding both Q networks as stacked weights, so both run in one
 batched matrix multiply per layer (half the per-op dispatch cost of two separate MLPs on CPU).
 ``NumpyActor`` runs the actor's forward pass in numpy on views of the torch weights: acting at
-batch 1 is about 4x cheaper than a torch call (../shared facts: 40 us vs 184 us per call).
+batch 1 is about 4x cheaper than a torch call (measured on this project's 2-core machine: about
+40 us vs 184 us per call; ``benchmarks/mujoco_rollout_speed.py`` times rollouts both ways).
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 """The tabular learner's updates, Section 6 (Eq. 11-16), as pure numpy functions.
 
-Equation numbers are those of the paper's LaTeX source as it compiles, as in
-``toytree/recipes.py`` and ``book/equations.md``: the toy's (11)-(16) are the issue's Eq. 10-14.
+Equation numbers are those of the paper's LaTeX source as it compiles (every line of an align
+is numbered), as in ``toytree/recipes.py`` and ``book/equations.md``: the toy's (11)-(16).
+Texts that number only some lines of the aligns call the same equations Eq. 10-14, so the
+function names below are the unambiguous reference.
 
 The critic targets themselves (SAC's y, Eq. 11, and EQB's y_E, Eq. 13) come from
 ``toytree.recipes``; this module adds the tabular steps around them. Arrays carry the actions
