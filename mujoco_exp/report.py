@@ -88,6 +88,8 @@ def load_groups(paths: list[str], expert_override: float | None = None,
     found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
     for run in find_runs(paths):
         config = json.loads((run / "config.json").read_text())
+        if not (run / "metrics.csv").exists():  # a run that has not finished an iteration
+            continue
         with open(run / "metrics.csv", newline="") as f:
             rows = list(csv.DictReader(f))
         if rows:

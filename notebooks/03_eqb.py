@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.18.1
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -136,9 +138,9 @@ print("max(Q) <= V <= max(Q) + alpha log 2:",
 # the path use the policy's own next actions, which are still nearly random, so the values it
 # learns along the path stay low. ERB+EQB's targets on expert states use the expert's next
 # action whenever that is worth more, so its critic rises along the path regardless and pulls
-# the slow policy after it. Now slide right: as the policy gets faster its own next action
-# becomes as good as the expert's, and the two curves close up. MaxEntIRL, which never sees the
-# expert's transitions, is far behind everywhere. The table after the slider has the numbers.
+# the slow policy after it. Then slide right. Does EQB's lead shrink as the policy gets faster,
+# and is MaxEntIRL behind everywhere? Do not guess: the cell after the slider measures both, at
+# every position.
 #
 # All positions are computed first (5 seeds each, cached); moving the slider only redraws.
 
@@ -170,15 +172,27 @@ eta_panel
 
 # %% [markdown]
 # The numbers behind the slider, every position at once: the final true return of each method,
-# and EQB's advantage over ERB.
+# EQB's advantage over ERB, and for how many of the iterations ERB+EQB's mean curve is below
+# ERB's. The sentences under the table are computed from it.
 
 # %%
-advantage = {}
+advantage, behind, maxent_gap = {}, {}, {}
 for eta in ETAS:
-    finals = {m: course.curves(eta_config(eta), m, SEEDS)[:, -1].mean() for m in METHODS}
+    runs = {m: course.curves(eta_config(eta), m, SEEDS) for m in METHODS}
+    finals = {m: c[:, -1].mean() for m, c in runs.items()}
     advantage[eta] = finals["erb+eqb"] - finals["erb"]
+    behind[eta] = int((runs["erb+eqb"].mean(0) < runs["erb"].mean(0)).sum())
+    maxent_gap[eta] = finals["erb"] - finals["maxentirl"]
     print(f"eta_pi {eta:.1e}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items())
-          + f"   erb+eqb - erb = {advantage[eta]:+.2f}")
+          + f"   erb+eqb - erb = {advantage[eta]:+.2f}, erb+eqb below erb in {behind[eta]} of "
+          f"{runs['erb'].shape[1]} iterations")
+largest, smallest = max(advantage, key=advantage.get), min(advantage, key=advantage.get)
+shrinks = all(advantage[a] >= advantage[b] for a, b in zip(ETAS, ETAS[1:]))
+print(f"\nEQB's final advantage is largest at eta_pi {largest:.1e} ({advantage[largest]:+.2f}) "
+      f"and smallest at {smallest:.1e} ({advantage[smallest]:+.2f}); it "
+      + ("shrinks steadily" if shrinks else "does not shrink steadily") + " as eta_pi grows.")
+closest = min(maxent_gap, key=maxent_gap.get)
+print(f"MaxEntIRL ends closest to ERB at eta_pi {closest:.1e}: {maxent_gap[closest]:+.2f} behind.")
 
 # %% [markdown]
 # Redraw times of the slider so far (the budget is 0.5 s; the cache makes a redraw a plot):
@@ -189,20 +203,63 @@ eta_panel.slider.value = ETAS[0]
 print(f"{len(eta_panel.redraw_seconds)} redraws, slowest {max(eta_panel.redraw_seconds):.3f} s")
 
 # %% [markdown]
-# ## Why it works, and why the policy's action stays in
+# ## Why it works, and what the policy's action does in it
 #
 # On an expert transition, EQB's target is at least the expert's next action's value: the
 # critic can rise along the path as fast as $\eta_Q$ allows, whatever the policy does, and the
-# policy then climbs a critic that already points down the path. The paper keeps the policy's
-# action in the soft maximum on purpose: the critic may *overestimate* the expert's action early
-# on, and the policy's action, which explicitly maximises the critic, can pull such an error back.
+# policy then climbs a critic that already points down the path. The policy's action stays in
+# the soft maximum, but it can only *raise* the value: $V_{\text{EQB}} \ge \max(Q_m(s', a'_E),
+# Q_m(s', \tilde a'))$ (the cell with the soft-maximum bounds above checks it). Where the policy
+# has found an action worth more than the expert's recorded one, the target follows the policy.
+# An overestimated $Q_m(s', a'_E)$ is never pulled back by it; only the critic's own updates at
+# $(s', a'_E)$ can correct that.
+#
+# ## Which part of EQB does the work?
+#
+# EQB changes two things on expert rows: it values $s'$ with the expert's next action $a'_E$
+# whenever that is worth more, and its soft maximum adds up to $\alpha_E \log 2$ on top of the
+# larger value (at most $\log 2 \approx 0.69$ per step with $\alpha_E = 1$). Which one makes EQB
+# fast? `python -m toytree eqb-study` runs each ablation (one `ToyConfig` change each) at the
+# paper's grid, 1000 iterations and 5 seeds; the cell reads the committed results
+# (`results/toytree/eqb_study.csv`). "hard-max" keeps $a'_E$ without the bonus; "sac-plus-bonus"
+# keeps the bonus without $a'_E$ (SAC's own target plus $\alpha_E \log 2$).
+
+# %%
+import csv
+
+study = {}
+with open(course.repo_root() / "results" / "toytree" / "eqb_study.csv", newline="") as f:
+    for row in csv.DictReader(f):
+        key = (int(row["branching"]), float(row["policy_lr"]), row["variant"])
+        study.setdefault(key, []).append(float(row["auc"]))
+STUDY_VARIANTS = ["maxentirl", "erb", "paper", "hard-max", "minus-log2", "sac-plus-bonus",
+                  "entropy-kept"]
+auc_of = {k: float(np.mean(v)) for k, v in study.items()}
+for b in (10, 15):
+    for eta in (1e-4, 1e-3, 1e-2):
+        print(f"b = {b}, eta_pi {eta:.0e}: " + "  ".join(
+            f"{v} {auc_of[(b, eta, v)]:.3f}" for v in STUDY_VARIANTS))
+b, eta = 15, 1e-4
+gain = auc_of[(b, eta, "paper")] - auc_of[(b, eta, "erb")]
+from_action = auc_of[(b, eta, "hard-max")] - auc_of[(b, eta, "erb")]
+from_bonus = auc_of[(b, eta, "sac-plus-bonus")] - auc_of[(b, eta, "erb")]
+print(f"\nAt b = {b}, eta_pi = {eta:.0e} (area under the curve, share of the expert's): EQB gains "
+      f"{gain:+.3f} over ERB; a'_E without the bonus (hard max) gains {from_action:+.3f} "
+      f"({from_action / gain:.0%} of it), the bonus without a'_E {from_bonus:+.3f} "
+      f"({from_bonus / gain:.0%}).")
+
+# %% [markdown]
+# On the tree the expert's next action does most of the work at the slow policy, where EQB
+# matters; the bonus alone helps less (the numbers above). On Hopper the same ablations tell a
+# different story: notebook 6 shows the study (`results/mujoco/Hopper-v5-eqb-stability/`), where
+# EQB reaches the expert in a few iterations and then does not stay there.
 #
 # ## Try this
 #
 # 1. Use `base = ToyConfig(branching=15, ...)`: is EQB's advantage at $\eta_\pi = 10^{-4}$ larger
 #    or smaller than at $b = 10$?
-# 2. `ToyConfig(eqb_entropy="kept", ...)` uses the appendix's value with the entropy terms
-#    (Eq. 22) instead of Eq. 10. Compare the final returns at the slowest policy.
+# 2. `ToyConfig(eqb_value="entropy-kept", ...)` uses the appendix's value with the entropy
+#    terms (Eq. 22) instead of Eq. 10. Compare the final returns at the slowest policy.
 # 3. Change `alpha_expert` (the $\alpha$ inside $V_{\text{EQB}}$) to 0.1 and to 10. Which limit
 #    makes EQB a hard maximum, and which turns it into a plain average plus $\alpha \log 2$?
 # 4. In the brute-force cell, put the expert's Q far below the policy's: what does the

@@ -87,6 +87,7 @@ import contextlib
 import tempfile
 from pathlib import Path
 
+import numpy as np
 from IPython.display import Image, display
 
 from mujoco_exp.report import report
@@ -105,6 +106,68 @@ for study in studies:  # one report per study: each folder is one experiment
 if not studies:
     print("No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
           "`python -m mujoco_exp sweep`.")
+
+# %% [markdown]
+# ## After EQB reaches the expert: the stability study
+#
+# On Hopper the paper's ERB+EQB reaches 90% of the expert's return within a few iterations, as
+# the paper reports, but the paper's tables only count the *first* iteration at a level. The
+# study in `results/mujoco/Hopper-v5-eqb-stability/` asks whether it stays, and which part of
+# EQB is responsible for what happens. Each variant is one documented option of
+# `python -m mujoco_exp irl` (MaxEntIRL, 20 iterations per run, 2 seeds):
+#
+# - `paper`: EQB as the paper writes it ($\alpha_E = 1$ on expert rows);
+# - `no-next-action`: EQB with every $a'_E$ ignored, which is ERB bit for bit (a plumbing
+#   check and the study's ERB reference);
+# - `alpha-expert-0.2`: $\alpha_E = \alpha$;
+# - `minus-log2` and `hard-max`: the soft maximum without its optimistic bonus;
+# - `entropy-kept`: the appendix's value with the entropy terms (Eq. 22);
+# - `frozen-reward`: the learned reward never updated, to separate reward drift from the critic;
+# - `auto-alpha`: SAC's automatic temperature;
+# - `sac-plus-bonus`: no $a'_E$ at all, SAC's own target on expert rows plus $\alpha_E \log 2$.
+#
+# For each variant the cell prints, per seed: the first iteration at 90% of the expert's
+# deterministic return, the share of the later iterations still at 90% or above ("stays"), and
+# the slope of the critic loss per iteration. The sentences after it are computed from them.
+
+# %%
+from mujoco_exp.report import first_reach, load_groups, loss_slope, stays_fraction
+
+stability_dir = shipped / "Hopper-v5-eqb-stability"
+stability = {}
+if any(stability_dir.glob("*/seed*/metrics.csv")):
+    with contextlib.chdir(ROOT):
+        groups = load_groups([str(stability_dir)])
+    for g in groups:
+        level = 0.9 * g.expert
+        firsts = [first_reach(c, level) for c in g.det]
+        stays = [stays_fraction(c, level) for c in g.det]
+        slopes = [loss_slope(loss) for loss in g.metrics["loss_q"]]
+        stability[g.method] = {"seeds": len(g.seeds), "iterations": g.det.shape[1],
+                               "first": firsts, "stays": stays, "slopes": slopes}
+        n_iter = g.det.shape[1]
+        print(f"{g.method:48s} {len(g.seeds)} seed{'s' if len(g.seeds) > 1 else ''} x "
+              f"{n_iter} it.: first at 90% " + ", ".join(
+                  str(f) if f else f"> {n_iter}" for f in firsts)
+              + "; stays " + ", ".join("-" if np.isnan(v) else f"{v:.0%}" for v in stays)
+              + "; critic-loss slope " + ", ".join(f"{v:+.2f}" for v in slopes))
+    reached = {m: v for m, v in stability.items() if all(f is not None for f in v["first"])}
+    never = sorted(m for m, v in stability.items() if all(f is None for f in v["first"]))
+    print(f"\nEvery seed reached 90% with: {', '.join(sorted(reached)) or 'none'}.")
+    print(f"No seed reached 90% with: {', '.join(never) or 'none'}.")
+    if reached:
+        steadiest = max(reached, key=lambda m: np.mean(reached[m]["stays"]))
+        print(f"Of those, the steadiest is {steadiest}: it stays at 90% in "
+              f"{np.mean(reached[steadiest]['stays']):.0%} of the iterations after it gets there "
+              "(mean over seeds).")
+else:
+    print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")
+
+# %% [markdown]
+# What the study shows is written, with its numbers, in the study's README; the figure of the
+# diagnostics (critic loss, TD errors on expert and learner rows, Q, the EQB bonus actually
+# added and the learned reward's contrast between expert and learner states) is the report's
+# `Hopper-v5-diagnostics.png`, drawn above with the study's report.
 
 # %% [markdown]
 # ## A short live run

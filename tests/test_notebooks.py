@@ -48,6 +48,8 @@ PROBES = {
         "seeds": "SEEDS",
         "caption_after_move": "eta_panel.caption.value",
         "slider_value": "eta_panel.slider.value",
+        "study_gains": "[gain, from_action, from_bonus]",
+        "behind": "{str(k): v for k, v in behind.items()}",
     },
     "04_shaky_hands": {
         "slip_rate": "slips / steps",
@@ -69,6 +71,7 @@ PROBES = {
         "experts": "sorted(experts)",
         "live_rows": "{k: len(v) for k, v in live_rows.items()}",
         "live_iterations": "LIVE_ITERATIONS",
+        "stability": "stability",
     },
 }
 MARKER = "COURSE-PROBE "
@@ -192,6 +195,10 @@ def test_notebook_3_eqb_closed_form_equals_brute_force_and_slider_redraws():
     # the last move of the notebook put the slider at 1e-4; the caption is that position's table
     assert probe["slider_value"] == pytest.approx(1e-4)
     assert "erb+eqb" in probe["caption_after_move"]
+    # "the expert's next action does most of the work at the slow policy; the bonus alone
+    # helps less": read from the committed study (full size whatever the smoke switch)
+    gain, from_action, from_bonus = probe["study_gains"]
+    assert gain > 0 and from_action > gain / 2 and 0 < from_bonus < from_action
 
 
 def test_eqb_value_is_the_maximum_of_the_meta_policy_objective():

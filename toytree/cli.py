@@ -159,9 +159,15 @@ def command_eqb_study(args: argparse.Namespace) -> None:
     from toytree.eqb_study import eqb_study
 
     out = writable_folder(args.out)
-    table, _ = eqb_study(make_config(args), lambda m: print(m, file=sys.stderr))
+    table, rows = eqb_study(make_config(args), lambda m: print(m, file=sys.stderr))
     print(table)
     save_text(out, "eqb_study.txt", table)
+    lines = ["branching,policy_lr,variant,seed,auc,t90,final"]
+    for r in rows:
+        for seed, values in enumerate(zip(r["auc"], r["t90"], r["final"], strict=True)):
+            lines.append(f"{r['branching']},{r['policy_lr']!r},{r['variant']},{seed},"
+                         + ",".join(repr(float(v)) for v in values))
+    save_text(out, "eqb_study.csv", "\n".join(lines))
 
 
 def command_run(args: argparse.Namespace) -> None:

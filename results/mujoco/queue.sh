@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs a queue file of IRL jobs in two lanes, one pinned process per core, at nice 10.
 # Each non-comment line of QUEUE is NAME SEED [FLAGS...]; job k goes to lane k mod 2 and
-# writes DIR/NAME/seedSEED, where DIR is the queue's folder. Every run resumes where it
+# writes DIR/NAME/seedSEED, where DIR is the queue's folder. The defaults are MaxEntIRL + ERB +
+# EQB on Hopper-v5 with the shipped expert; FLAGS come last, so they override any of them
+# (--env, --demos, --bootstrap, --objective, --iterations). Every run resumes where it
 # stopped, so running the queue again continues it (finished runs return at once).
 # Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS]   (ITERATIONS default 20)
 set -uo pipefail

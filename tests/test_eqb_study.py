@@ -1,0 +1,45 @@
+"""The committed toy EQB study (results/toytree/eqb_study.csv) is what the code computes."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from toytree import ToyConfig, expert_return, learning_curves
+from toytree.claims import auc
+from toytree.eqb_study import VARIANTS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def committed() -> dict[tuple[int, float, str], list[float]]:
+    found: dict[tuple[int, float, str], list[float]] = {}
+    with open(ROOT / "results" / "toytree" / "eqb_study.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            key = (int(row["branching"]), float(row["policy_lr"]), row["variant"])
+            found.setdefault(key, []).append(float(row["auc"]))
+    return found
+
+
+def test_every_variant_at_every_grid_point_with_five_seeds():
+    found = committed()
+    assert len(found) == 2 * 3 * len(VARIANTS)
+    assert all(len(v) == 5 for v in found.values())
+
+
+@pytest.mark.parametrize("key", ["paper", "sac-plus-bonus"])
+def test_committed_row_recomputes_bit_for_bit(key):
+    """One grid point (b = 10, eta_pi = 1e-2, where 1000 iterations run fastest)."""
+    _, _, method, change = next(v for v in VARIANTS if v[0] == key)
+    config = ToyConfig(branching=10, policy_lr=1e-2, **change)
+    with np.errstate(all="ignore"):
+        curves = learning_curves(config, method, range(5))
+    assert auc(curves, expert_return(config)).tolist() == committed()[(10, 1e-2, key)]
+
+
+def test_plumbing_variant_equals_erb_in_the_committed_study():
+    found = committed()
+    for b in (10, 15):
+        for lr in (1e-4, 1e-3, 1e-2):
+            assert found[(b, lr, "no-next-action")] == found[(b, lr, "erb")]
