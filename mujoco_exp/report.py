@@ -18,13 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from mujoco_exp import stats
 from mujoco_exp.demos import expert_return
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above
 
 LEVELS = (0.5, 0.7, 0.9)
 FINAL_WINDOW = 5  # iterations averaged for the "where does it end" table
-MIN_SEEDS_FOR_CI = 5
+MIN_SEEDS_FOR_CI = 2
+BUDGETS = (10, 20, 40, 60, 100, 200)  # iteration budgets of the interval-estimate tables
 BASELINE = "none"
 
 
@@ -133,16 +135,16 @@ def first_reach(curve: np.ndarray, level: float) -> float:
     return float(first_at_or_above(curve, level, start=1))
 
 
-def bootstrap_interval(det: np.ndarray, level: float, rng: np.random.Generator,
-                       n_boot: int = 2000) -> tuple[float, float]:
-    """95% interval of the mean-curve crossing over seeds resampled with replacement
-    (a resample that never reaches the level counts as last iteration + 1)."""
+def crossing_interval(det: np.ndarray, level: float) -> tuple[float, float]:
+    """95% bootstrap interval over resampled seeds of the first iteration at which the mean
+    curve reaches ``level`` (a resample that never reaches it counts as last iteration + 1)."""
     last = det.shape[1]
-    picks = rng.integers(0, len(det), (n_boot, len(det)))
-    crossings = np.array([first_reach(det[p].mean(0), level) for p in picks])
-    crossings[np.isnan(crossings)] = last + 1
-    lo, hi = np.percentile(crossings, [2.5, 97.5])
-    return float(lo), float(hi)
+
+    def crossing(idx: np.ndarray) -> float:
+        first = first_reach(det[idx].mean(0), level)
+        return last + 1.0 if np.isnan(first) else first
+
+    return stats.seed_interval(len(det), crossing)
 
 
 def fmt_iters(value: float, last: int) -> str:
@@ -157,9 +159,8 @@ def speedup(base: float, base_last: int, ours: float, our_last: int) -> str:
     return f"{base / ours:.2f}x"
 
 
-def table(groups: list[Group], level: float, seed: int = 0) -> list[str]:
+def table(groups: list[Group], level: float) -> list[str]:
     """Markdown table rows for one level: iterations, spread and speed-up over ``none``."""
-    rng = np.random.default_rng(seed)
     lines = [f"### Iterations to {level:.0%} of the deterministic expert return",
              "", "| env | method | seeds | iterations | per seed | 95% CI | speed-up vs none |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
@@ -171,7 +172,7 @@ def table(groups: list[Group], level: float, seed: int = 0) -> list[str]:
         per_seed = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
         ci = "-"
         if len(g.seeds) >= MIN_SEEDS_FOR_CI:
-            lo, hi = bootstrap_interval(g.det, level * g.expert, rng)
+            lo, hi = crossing_interval(g.det, level * g.expert)
             ci = f"[{lo:.0f}, {hi:.0f}]" + (" (censored)" if hi > last else "")
         up = "-"
         if base is not None and base is not g:
@@ -194,6 +195,37 @@ def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
         seeds = ", ".join(f"{v:.0f}" for v in per_seed)
         lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {g.det.shape[1]} | "
                      f"{per_seed.mean():.0f} ({per_seed.mean() / g.expert:.0%}) | {seeds} |")
+    return lines
+
+
+def normalised_scores(g: Group, budget: int) -> np.ndarray:
+    """Per seed: the deterministic return over iterations ``budget - FINAL_WINDOW + 1`` to
+    ``budget``, as a share of the expert's (a window, so one lucky evaluation does not decide)."""
+    return g.det[:, max(budget - FINAL_WINDOW, 0):budget].mean(1) / g.expert
+
+
+def interval_table(groups: list[Group]) -> list[str]:
+    """Markdown rows: the IQM of the expert-normalised return at each budget the runs reach,
+    with its 95% bootstrap interval over seeds, and the probability that a seed of the method
+    beats a seed of MaxEntIRL alone (``none``) at that budget, with its interval (the two
+    methods' seeds resampled separately)."""
+    lines = [f"### Interval estimates: expert-normalised return (mean of the {FINAL_WINDOW} "
+             "iterations up to each budget), IQM over seeds [95% CI]; P(improvement) over none",
+             "", "| env | method | seeds | budget | IQM [95% CI] | P(improvement over none) "
+             "[95% CI] |", "| --- | --- | --- | --- | --- | --- |"]
+    for g in groups:
+        base = next((b for b in groups if b.env == g.env and b.bootstrap == BASELINE
+                     and b.method.split("/")[0] == g.method.split("/")[0]), None)
+        for budget in (b for b in BUDGETS if b <= g.det.shape[1]):
+            x = normalised_scores(g, budget)
+            value = stats.show(stats.iqm(x), *stats.interval((x,), stats.iqm))
+            p = "-"
+            if base is not None and base is not g and budget <= base.det.shape[1]:
+                y = normalised_scores(base, budget)
+                p = stats.show(stats.probability_of_improvement(x, y),
+                               *stats.interval((x, y), stats.probability_of_improvement))
+            lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {budget} | {value} | "
+                         f"{p} |")
     return lines
 
 
@@ -314,12 +346,16 @@ def report(paths: list[str], out: str, expert_override: float | None = None,
            iterations: int | None = None) -> str:
     groups = load_groups(paths, expert_override, iterations)
     out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UserError(f"cannot write the report to {out_dir}: {e.strerror or e}") from None
     lines = ["Expert returns (deterministic): " + ", ".join(
         sorted({f"{g.env} {g.expert:.1f}" for g in groups})), ""]
     for level in LEVELS:
         lines += table(groups, level) + [""]
     lines += final_table(groups) + [""]
+    lines += interval_table(groups) + [""]
     lines += stability_table(groups) + [""]
     text = "\n".join(lines)
     (out_dir / "report.md").write_text(text)

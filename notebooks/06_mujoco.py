@@ -148,11 +148,11 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
         n_iter = g.det.shape[1]
         print(f"{g.method:48s} {len(g.seeds)} seed{'s' if len(g.seeds) > 1 else ''} x "
               f"{n_iter} it.: first at 90% " + ", ".join(
-                  str(f) if f else f"> {n_iter}" for f in firsts)
+                  f"> {n_iter}" if np.isnan(f) else f"{f:.0f}" for f in firsts)
               + "; stays " + ", ".join("-" if np.isnan(v) else f"{v:.0%}" for v in stays)
               + "; critic-loss slope " + ", ".join(f"{v:+.2f}" for v in slopes))
-    reached = {m: v for m, v in stability.items() if all(f is not None for f in v["first"])}
-    never = sorted(m for m, v in stability.items() if all(f is None for f in v["first"]))
+    reached = {m: v for m, v in stability.items() if not np.isnan(v["first"]).any()}
+    never = sorted(m for m, v in stability.items() if np.isnan(v["first"]).all())
     print(f"\nEvery seed reached 90% with: {', '.join(sorted(reached)) or 'none'}.")
     print(f"No seed reached 90% with: {', '.join(never) or 'none'}.")
     if reached:

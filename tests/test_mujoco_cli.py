@@ -120,19 +120,20 @@ def test_report_iterations_to_levels(tmp_path):
     text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
     tables = text.split("### ")[1:]
     # 50%: none at 5 (per seed 6, 5, 5), erb at 3, erb+eqb at 2 (30 i - 5 >= 50 at i = 2)
-    assert "| maxentirl/none | 3 | 5 | 6, 5, 5 | - | - |" in tables[0]
+    assert "| maxentirl/none | 3 | 5 | 6, 5, 5 | [5, 6] | - |" in tables[0]
     assert "| maxentirl/erb | 5 | 3 | 3, 3, 3, 3, 3 | [3, 3] | 1.67x |" in tables[0]
-    assert "| maxentirl/erb+eqb | 3 | 2 | 2, 2, 2 | - | 2.50x |" in tables[0]
+    assert "| maxentirl/erb+eqb | 3 | 2 | 2, 2, 2 | [2, 2] | 2.50x |" in tables[0]
     # 90%: none never (its mean tops out at 80): "> 8"; erb+eqb at 3 -> speed-up > 8/3
-    assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | - | - |" in tables[2]
-    assert "| maxentirl/erb+eqb | 3 | 3 | 4, 3, 3 | - | > 2.67x |" in tables[2]
+    assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | [9, 9] (censored) | - |" in tables[2]
+    assert "| maxentirl/erb+eqb | 3 | 3 | 4, 3, 3 | [3, 4] | > 2.67x |" in tables[2]
     # last 5 of 8 iterations: none's seeds average 10 * 6 + offset = 55, 60, 65
     assert "| maxentirl/none | 3 | 8 | 60 (60%) | 55, 60, 65 |" in tables[3]
     assert "| maxentirl/erb+eqb | 3 | 8 | 180 (180%) | 175, 180, 185 |" in tables[3]
     assert (tmp_path / "out" / "Toy-v0.png").exists()
     # a common budget of 4 iterations: none's mean (max 40) never reaches 50% -> "> 4"
     short = report([str(tmp_path)], str(tmp_path / "out4"), expert_override=100.0, iterations=4)
-    assert "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | - | - |" in short.split("### ")[1]
+    assert "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | [5, 5] (censored) | - |" in (
+        short.split("### ")[1])
     assert "| maxentirl/none | 3 | 4 | 25 (25%) | 20, 25, 30 |" in short.split("### ")[4]
 
 
@@ -148,13 +149,26 @@ def test_report_stability_table_and_variant_names(tmp_path):
         "maxentirl/erb [frozen r, r(s) mlp]", "maxentirl/erb+eqb",
         "maxentirl/erb+eqb [hard-max, alpha_E=0.2]"]
     text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
-    stability = text.split("### ")[5]
+    stability = text.split("### ")[6]
     # seed 0: from iteration 2 on, 95, 40, 91, 20: 2 of 4 at >= 90; its loss grows by 1 each
     assert "| maxentirl/erb+eqb | 2 | 5 | 2, 1 | 50%, 100% | +1.000, +0.000 | 5, 1 |" in stability
     assert "| maxentirl/erb+eqb [hard-max, alpha_E=0.2] | 1 | 5 | > 5 | - | +2.000 | 10 |" in (
         stability)
     assert "| maxentirl/erb [frozen r, r(s) mlp] | 1 | 5 | > 5 | - | +nan | nan |" in stability
     assert (tmp_path / "out" / "Toy-v0.png").exists()
+
+
+def test_report_interval_estimates(tmp_path):
+    # 10 iterations; the score at budget 10 is the mean of iterations 6-10 over the expert's 100
+    for seed, level in enumerate([10.0, 20.0]):
+        synthetic_run(tmp_path, "none", seed, [level] * 10)
+    for seed, level in enumerate([50.0, 60.0]):
+        synthetic_run(tmp_path, "erb+eqb", seed, [0.0] * 5 + [level] * 5)
+    text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
+    intervals = text.split("### ")[5]
+    # IQM of 2 seeds is their mean; every erb+eqb seed beats every none seed: P = 1
+    assert "| maxentirl/none | 2 | 10 | 0.15 [0.10, 0.20] | - |" in intervals
+    assert "| maxentirl/erb+eqb | 2 | 10 | 0.55 [0.50, 0.60] | 1.00 [1.00, 1.00] |" in intervals
 
 
 def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):

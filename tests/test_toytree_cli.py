@@ -175,3 +175,22 @@ def test_sensitivity_table_reruns_and_cuts():
     assert len(table) == 4 and len(logged) == 3
     assert table[0].split()[-4:] == ["(a)", "(b)", "(c)", "(d)"]
     assert all(row.split()[-4:] and set(row.split()[-4:]) <= {"PASS", "FAIL"} for row in table[1:])
+
+
+@pytest.mark.parametrize("script, module", [("toytree", "toytree"), ("mujoco-exp", "mujoco_exp")])
+def test_console_scripts_are_the_module_command_lines(script, module):
+    """``toytree`` and ``mujoco-exp`` on the PATH (pyproject's [project.scripts])."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    path = shutil.which(script) or str(Path(sys.executable).parent / script)
+    assert Path(path).exists(), f"{script} is not installed next to {sys.executable}"
+    by_script = subprocess.run([path, "--help"], capture_output=True, text=True)
+    by_module = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
+                               text=True)
+    assert by_script.returncode == by_module.returncode == 0
+    assert by_script.stdout.split("\n", 1)[1] == by_module.stdout.split("\n", 1)[1]
+    bad = subprocess.run([path, "no-such-command"], capture_output=True, text=True)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
