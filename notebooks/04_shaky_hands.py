@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
@@ -102,7 +103,7 @@ print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES
 #
 # Two places tell the learners apart. **Off the path**, at a child of a path node where a slip
 # lands the learner, the right move is to climb back (action $b$). BC never trained on such a
-# state, so its policy there is still uniform, $1/(b+1) pprox 0.09$; the IRL learners have
+# state, so its policy there is still uniform, $1/(b+1) \approx 0.09$; the IRL learners have
 # visited those states in their own rollouts. **At the last path node** the expert takes the last
 # leftmost action, into a leaf, which ends the episode. An IRL learner optimises its *learned*
 # reward, which is positive along the path; with the parent action it can climb back up and walk

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import re
+from pathlib import Path
 
 import yaml
 from course_build import ROOT, built_book_html
@@ -55,3 +56,17 @@ def test_equation_map_names_only_functions_that_exist():
         assert callable(resolve(name)), name
     numbers = [int(n) for n in re.findall(r"^\*\*\((\d+)\)\*\*", text, flags=re.MULTILINE)]
     assert numbers == list(range(1, 23))  # every equation of the paper, in order
+
+
+def test_no_control_characters_in_any_source():
+    """A control character (a backslash escape gone wrong, say \\a in "\\approx") renders as
+    a MathJax error or nothing at all; no source of the course or the code may hold one."""
+    root = Path(__file__).resolve().parents[1]
+    bad = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
+    sources = [p for pattern in ("notebooks/*.py", "notebooks/*.ipynb", "book/*.md", "*.md",
+                                 "toytree/*.py", "mujoco_exp/*.py", "results/**/README.md")
+               for p in root.glob(pattern)]
+    assert len(sources) > 20
+    offenders = [f"{p.relative_to(root)}:{n}" for p in sources
+                 for n, line in enumerate(p.read_text().splitlines(), 1) if bad.search(line)]
+    assert offenders == []

@@ -54,7 +54,9 @@ def test_every_chapter_renders_with_typeset_math_and_loaded_figures():
                 "els => els.filter(e => !e.querySelector('mjx-container')).length"
             )
             assert typeset > 0 and raw == 0, (name, typeset, raw)
-            assert page.locator("article mjx-merror").count() == 0, name  # no TeX errors
+            # no TeX errors: CHTML output marks them mjx-merror, SVG output g[data-mml-node=merror]
+            errors = page.locator('article mjx-merror, article g[data-mml-node="merror"]')
+            assert errors.count() == 0, name
             # no TeX left as text: the prose, without code and typeset math, has no $ or \macro
             prose = page.evaluate(PROSE_JS)
             leftovers = re.findall(r"\$|\\[A-Za-z]+", prose)

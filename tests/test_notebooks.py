@@ -266,3 +266,12 @@ def test_a_students_own_pyplot_figure_still_shows_after_the_course_helpers():
     NotebookClient(notebook, timeout=120, kernel_name="python3").execute()
     assert any("image/png" in out.get("data", {}) for out in notebook.cells[0].outputs)
     assert any("image/png" in out.get("data", {}) for out in notebook.cells[1].outputs)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_saving_a_notebook_rewrites_nothing(name):
+    """Opening and saving a paired notebook (what JupyterLab does through jupytext) writes the
+    same .py back: no version stamps that would show in git as changes nobody made."""
+    source = (NOTEBOOKS / f"{name}.py").read_text()
+    assert jupytext.writes(jupytext.reads(source, fmt="py:percent"), fmt="py:percent") == source
+    assert "jupytext_version" not in source
