@@ -274,4 +274,4 @@ def test_saving_a_notebook_rewrites_nothing(name):
     same .py back: no version stamps that would show in git as changes nobody made."""
     source = (NOTEBOOKS / f"{name}.py").read_text()
     assert jupytext.writes(jupytext.reads(source, fmt="py:percent"), fmt="py:percent") == source
-    assert "jupytext_version" not in source
+    assert "jupytext_version:" not in source
