@@ -124,6 +124,8 @@ class DemoConfig:
     seed: int = _doc(0, "seed of both runs")
     refresh: float = _doc(10.0, "seconds between redraws")
     out: str = _doc("runs/demo", "root of the two run folders and of demo.png")
+    fresh: bool = _doc(False, "start afresh: delete this demo's two run folders and demo.png "
+                       "under --out first (a finished demo is otherwise refused)")
 
 
 def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:

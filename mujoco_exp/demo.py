@@ -10,6 +10,7 @@ printed. Both runs are ordinary resumable IRL run folders (``OUT/ENV/maxentirl_n
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Callable
 from multiprocessing import get_context
@@ -40,6 +41,14 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
         raise ConfigError(f"--refresh must be positive, got {config.refresh}")
     tasks = demo_tasks(config)
     out = Path(config.out)
+    if config.fresh:
+        for task in tasks:  # our own run folders only: each holds a config.json
+            if (Path(task.out) / "config.json").is_file():
+                shutil.rmtree(task.out)
+        (out / "demo.png").unlink(missing_ok=True)
+    elif all(finished_iterations(task) >= config.iterations for task in tasks):
+        raise UserError(f"{out} already holds a finished demo ({config.iterations} iterations "
+                        "each): pass --fresh to run it again, or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     ctx = get_context("spawn")
     with ctx.Pool(len(tasks)) as pool:
@@ -57,6 +66,14 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
     if errors:
         raise UserError(errors[0])
     return png
+
+
+def finished_iterations(task: IRLConfig) -> int:
+    """Rows in a run folder's metrics.csv (0 for a run not started)."""
+    metrics = Path(task.out) / "metrics.csv"
+    if not metrics.is_file():
+        return 0
+    return max(len(metrics.read_text().splitlines()) - 1, 0)
 
 
 def redraw(tasks: list[IRLConfig], out: Path, elapsed: float) -> tuple[Path, str]:

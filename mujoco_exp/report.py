@@ -332,6 +332,7 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
             ax.axhline(expert, color="k", ls="--", lw=1, label="expert (deterministic)")
             ax.set_title(f"{env}: {'deterministic' if kind == 'det' else 'stochastic'} return")
             ax.set_xlabel("iteration (5000 SAC env steps each)")
+            ax.xaxis.get_major_locator().set_params(integer=True)
         axes[0].set_ylabel("return")
         axes[0].legend(fontsize=8)
         fig.tight_layout()

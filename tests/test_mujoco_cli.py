@@ -1,6 +1,7 @@
 """Bad inputs end with one line and exit code 2; ``report`` on synthetic metrics."""
 
 import csv
+import dataclasses
 import json
 import subprocess
 import sys
@@ -209,3 +210,26 @@ def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
     png, status = redraw(tasks, tmp_path, 30.0)
     assert "none: iteration 2, det return 20; erb+eqb: iteration 2, det return 90" in status
     assert png.stat().st_size > 0
+
+
+def test_demo_refuses_a_finished_out_and_fresh_starts_it_again(tmp_path, capsys):
+    from mujoco_exp.config import DemoConfig
+    from mujoco_exp.demo import demo_tasks, run_demo
+
+    (tmp_path / "Toy-v0.npz").write_bytes(b"")
+    config = DemoConfig(env="Toy-v0", demos=str(tmp_path / "{env}.npz"), out=str(tmp_path),
+                        iterations=2)
+    for task in demo_tasks(config):
+        run = Path(task.out)
+        synthetic_run(run.parent, task.bootstrap, 0, [10.0, 20.0])
+        (run.parent / f"{task.bootstrap}_s0").rename(run)
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    with pytest.raises(UserError, match="already holds a finished demo"):
+        run_demo(config)
+    assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before
+    # --fresh deletes the two run folders (and only them) before it starts again
+    (tmp_path / "keep.txt").write_text("mine")
+    with pytest.raises(UserError):  # the empty Toy-v0.npz cannot be run: it fails after
+        run_demo(dataclasses.replace(config, fresh=True))
+    assert (tmp_path / "keep.txt").read_text() == "mine"
+    assert not any((Path(t.out) / "checkpoint.pt").exists() for t in demo_tasks(config))
