@@ -25,6 +25,10 @@ Command line: ``python -m toytree figures | claims | eqb-study | run`` (see
 
 Importing ``toytree`` (or ``toytree.recipes``, which ``mujoco_exp`` uses) loads none of this:
 each name is imported from its module when first used (module ``__getattr__``).
+
+Gymnasium: with gymnasium installed, importing ``toytree`` registers the tree as
+``gymnasium.make("toytree/Tree-v0", branching=..., depth=..., shaky=..., parent_action=...)``
+(``toytree.gym_env.TreeEnv``, with ``Discrete`` spaces), so off-the-shelf agents run on it.
 """
 
 from __future__ import annotations
@@ -62,6 +66,19 @@ __all__ = [  # a literal list, so linters see the names the lazy imports below p
     "soft_value_iteration",
     "train",
 ]
+
+
+def _register_gymnasium_env() -> None:
+    try:
+        import gymnasium
+    except ImportError:  # gymnasium is optional for the toy
+        return
+    if "toytree/Tree-v0" not in gymnasium.registry:
+        # the entry point is a string: toytree.gym_env is imported by the first make()
+        gymnasium.register("toytree/Tree-v0", entry_point="toytree.gym_env:TreeEnv")
+
+
+_register_gymnasium_env()
 
 
 def __getattr__(name: str) -> Any:
