@@ -21,19 +21,19 @@ from toytree.errors import UserError
 
 
 def _train_expert(args: argparse.Namespace) -> None:
+    config = config_from_args(args, ExpertConfig)
+    validate(config)  # before the import of torch: a bad flag is refused at once
     from mujoco_exp.expert import train_expert
 
-    config = config_from_args(args, ExpertConfig)
-    validate(config)
     run = train_expert(config)
     print(f"expert run in {run.path}")
 
 
 def _demos(args: argparse.Namespace) -> None:
+    config = config_from_args(args, DemosConfig)
+    validate(config)  # before the import of torch: a bad flag is refused at once
     from mujoco_exp.demos import record_demos
 
-    config = config_from_args(args, DemosConfig)
-    validate(config)
     meta = record_demos(config)
     print(f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
           f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
@@ -42,10 +42,10 @@ def _demos(args: argparse.Namespace) -> None:
 
 
 def _irl(args: argparse.Namespace) -> None:
+    config = config_from_args(args, IRLConfig)
+    validate(config)  # before the import of torch: a bad flag is refused at once
     from mujoco_exp.irl import run_irl
 
-    config = config_from_args(args, IRLConfig)
-    validate(config)
     run = run_irl(config)
     print(f"irl run in {run.path}")
 

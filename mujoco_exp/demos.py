@@ -31,13 +31,15 @@ from __future__ import annotations
 import io
 import json
 import platform
+import tempfile
+import zipfile
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
 from mujoco_exp.config import DemosConfig
-from mujoco_exp.envs import STREAM_DEMOS, dims, episode_seed, evaluate, make_env
+from mujoco_exp.envs import STREAM_DEMOS, episode_seed, evaluate, make_env
 from mujoco_exp.expert import load_actor_file
 from mujoco_exp.runs import atomic_write_bytes, atomic_write_json
 from toytree.errors import UserError
@@ -55,6 +57,13 @@ def package_versions() -> dict[str, str]:
 
 def record_demos(config: DemosConfig) -> dict:
     """Roll the expert out for ``config.episodes`` episodes; write the .npz and .json."""
+    out = Path(config.out)
+    try:  # before the rollouts, so an unwritable --out costs nothing
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out.parent):
+            pass
+    except OSError as e:
+        raise UserError(f"cannot write demos to {out.parent}: {e.strerror or e}") from None
     saved, actor = load_actor_file(config.expert)
     env = make_env(saved["env"])
     rng = np.random.default_rng([config.seed, STREAM_DEMOS]) if config.stochastic else None
@@ -88,8 +97,6 @@ def record_demos(config: DemosConfig) -> dict:
         "expert_training_config": _training_config(config.expert), "seed": config.seed,
         "versions": package_versions(),
     }
-    out = Path(config.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
     atomic_write_bytes(out, buf.getvalue())
@@ -108,6 +115,8 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
     p = Path(path)
     if not p.is_file():
         raise UserError(f"demos {path} not found")
+    if not zipfile.is_zipfile(p):  # np.load would try it as a pickle and say so, confusingly
+        raise UserError(f"demos {path} are corrupt: not an .npz (zip) file")
     try:
         with np.load(p) as f:
             data = {k: f[k] for k in FIELDS}
@@ -115,18 +124,66 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
         raise UserError(f"demos {path} lack the field {e} (schema {SCHEMA})") from None
     except Exception as e:
         raise UserError(f"demos {path} are corrupt: {e}") from None
+    env = make_env(env_id)
+    space = env.action_space
+    check_demos(data, path, env_id, env.observation_space.shape[0], space.low, space.high)
     n = len(data["obs"])
-    if any(len(v) != n for v in data.values()) or data["obs"].ndim != 2:
-        raise UserError(f"demos {path} are corrupt: fields of different lengths")
-    obs_dim, act_dim, _ = dims(make_env(env_id))
-    if data["obs"].shape[1] != obs_dim or data["actions"].shape[1] != act_dim:
-        raise UserError(f"demos {path} have obs/action dims {data['obs'].shape[1]}/"
-                        f"{data['actions'].shape[1]}, but {env_id} has {obs_dim}/{act_dim}")
     available = int(data["episode"].max()) + 1 if n else 0
     if available < n_episodes:
         raise UserError(f"demos {path} hold {available} episodes, {n_episodes} requested")
     keep = data["episode"] < n_episodes
     return {k: v[keep] for k, v in data.items()}
+
+
+ACTION_SLACK = 1e-3  # relative: actions are tanh outputs, at most the bound itself
+
+
+def check_demos(data: dict[str, np.ndarray], path: str, env_id: str, obs_dim: int,
+                low: np.ndarray, high: np.ndarray) -> None:
+    """Refuse (``UserError``, naming the first bad row) demos that do not fit the schema or
+    the env: ragged fields, wrong dimensions, NaN or inf, episodes out of order, actions
+    outside the action space (a file recorded with other bounds or units)."""
+    n = len(data["obs"])
+    lengths = {k: len(v) for k, v in data.items()}
+    if any(length != n for length in lengths.values()):
+        ragged = ", ".join(f"{k} {length}" for k, length in lengths.items() if length != n)
+        raise UserError(f"demos {path} are corrupt: obs has {n} rows but {ragged}")
+    act_dim = len(high)
+    for name in ("obs", "next_obs", "actions", "next_actions"):
+        if data[name].ndim != 2:
+            raise UserError(f"demos {path} have {name} of shape {data[name].shape}, not "
+                            f"({n}, dim)")
+    if data["obs"].shape[1] != obs_dim or data["actions"].shape[1] != act_dim:
+        raise UserError(f"demos {path} have obs/action dims {data['obs'].shape[1]}/"
+                        f"{data['actions'].shape[1]}, but {env_id} has {obs_dim}/{act_dim}")
+    for name, like in (("next_obs", "obs"), ("next_actions", "actions")):
+        if data[name].shape[1] != data[like].shape[1]:
+            raise UserError(f"demos {path} are corrupt: {name} has {data[name].shape[1]} "
+                            f"columns, {like} {data[like].shape[1]}")
+    for name in ("obs", "next_obs", "actions", "next_actions"):
+        bad = ~np.isfinite(data[name]).all(axis=1)
+        if bad.any():
+            raise UserError(f"demos {path}: {name} row {int(np.argmax(bad))} holds NaN or inf")
+    for name in ("has_next_action", "terminated", "truncated", "episode"):
+        if data[name].ndim != 1:
+            raise UserError(f"demos {path} have {name} of shape {data[name].shape}, not ({n},)")
+    episode = data["episode"]
+    steps = np.diff(episode)
+    if n and (episode[0] != 0 or ((steps != 0) & (steps != 1)).any()):
+        row = 0 if episode[0] != 0 else int(np.argmax((steps != 0) & (steps != 1))) + 1
+        raise UserError(f"demos {path}: episode ids must run 0, 1, 2, ... one episode after "
+                        f"another; row {row} has episode {episode[row]}"
+                        + (f" after {episode[row - 1]}" if row else ""))
+    slack = ACTION_SLACK * np.maximum(np.abs(low), np.abs(high))
+    for name in ("actions", "next_actions"):
+        outside = ((data[name] < low - slack) | (data[name] > high + slack)).any(axis=1)
+        if outside.any():
+            row = int(np.argmax(outside))
+            x = data[name][row]
+            dim = int(np.argmax(np.maximum(low - x, x - high)))
+            raise UserError(f"demos {path}: {name} row {row} is outside {env_id}'s action "
+                            f"space: {x[dim]:g} in dimension {dim}, bounds [{low[dim]:g}, "
+                            f"{high[dim]:g}]")
 
 
 def expert_return(path: str | Path) -> float | None:

@@ -15,6 +15,7 @@ import io
 import json
 import math
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -46,30 +47,55 @@ class RunDir:
 
     def __init__(self, path: str | Path, config: Any, kind: str, mutable: tuple[str, ...] = ()):
         """``mutable`` names the fields that may change between sessions without changing the
-        run's results: its budget (steps, iterations) and how often it checkpoints."""
+        run's results: its budget (steps, iterations) and how often it checkpoints.
+
+        Refuses (``UserError``) a folder it cannot write, a file, a non-empty folder holding no
+        run and a run of another config, before anything is written."""
         self.path = Path(path)
         self.config_dict = {"kind": kind, **dataclasses.asdict(config)}
         self.config_dict.pop("out", None)
         self.metrics = self.path / "metrics.csv"
         self.checkpoint = self.path / "checkpoint.pt"
-        config_file = self.path / "config.json"
-        if config_file.exists():
-            try:
-                old = json.loads(config_file.read_text())
-            except (OSError, ValueError) as e:
-                raise UserError(f"{config_file} is unreadable: {e}") from None
-            diff = sorted(k for k in set(old) | set(self.config_dict)
-                          if old.get(k) != self.config_dict.get(k) and k not in mutable)
-            if diff:
-                raise UserError(f"{self.path} holds a run with a different config "
-                                f"(differs in: {', '.join(diff)}); use another --out")
-            if old != self.config_dict:
-                atomic_write_json(config_file, self.config_dict)
-        else:
-            if self.path.exists() and any(self.path.iterdir()):
-                raise UserError(f"{self.path} is not empty and holds no run; use another --out")
-            self.path.mkdir(parents=True, exist_ok=True)
-            atomic_write_json(config_file, self.config_dict)
+        self.config_file = self.path / "config.json"
+        # A changed budget is written to config.json only once the checkpoint has loaded, so
+        # a run that cannot continue leaves its folder byte for byte as it was.
+        self.stale_config = False
+        if self.path.exists() and not self.path.is_dir():
+            raise UserError(f"--out {self.path} is a file, not a folder")
+        try:
+            if self.config_file.exists():
+                self.check_config(mutable)
+                self.check_writable()
+            else:
+                if self.path.exists() and any(self.path.iterdir()):
+                    raise UserError(f"{self.path} is not empty and holds no run; "
+                                    "use another --out")
+                self.path.mkdir(parents=True, exist_ok=True)
+                self.check_writable()
+                atomic_write_json(self.config_file, self.config_dict)
+        except OSError as e:
+            raise UserError(f"cannot write the run folder {self.path}: "
+                            f"{e.strerror or e}") from None
+
+    def check_config(self, mutable: tuple[str, ...]) -> None:
+        try:
+            old = json.loads(self.config_file.read_text())
+        except (OSError, ValueError) as e:
+            raise UserError(f"{self.config_file} is unreadable: {e}") from None
+        if not isinstance(old, dict):
+            raise UserError(f"{self.config_file} is unreadable: not a JSON object")
+        diff = sorted(k for k in set(old) | set(self.config_dict)
+                      if old.get(k) != self.config_dict.get(k) and k not in mutable)
+        if diff:
+            raise UserError(f"{self.path} holds a run with a different config "
+                            f"(differs in: {', '.join(diff)}); use another --out")
+        self.stale_config = old != self.config_dict
+
+    def check_writable(self) -> None:
+        """Fail now rather than after the first unit of work (OSError if the folder is not
+        writable: read-only, or on a file system that refuses new files)."""
+        with tempfile.TemporaryFile(dir=self.path):
+            pass
 
     def rows(self) -> list[dict[str, str]]:
         if not self.metrics.exists():
@@ -108,13 +134,25 @@ class RunDir:
         """The last checkpoint (rows after it dropped from metrics.csv), or None for a new run."""
         if not self.checkpoint.exists():
             self.keep_rows(0)
+            self.write_config_if_stale()
             return None
         try:
             state = torch.load(self.checkpoint, weights_only=False, map_location="cpu")
         except Exception as e:  # any unpickling failure means the file is corrupt
             raise UserError(f"checkpoint {self.checkpoint} is corrupt: {e}") from None
+        if not isinstance(state, dict) or not isinstance(state.get("n_rows"), int):
+            raise UserError(f"checkpoint {self.checkpoint} is corrupt: no row count")
+        if state["n_rows"] > len(self.rows()):
+            raise UserError(f"{self.metrics} holds {len(self.rows())} rows but the checkpoint "
+                            f"counts {state['n_rows']}: the run folder is damaged")
         self.keep_rows(state["n_rows"])
+        self.write_config_if_stale()
         return state
+
+    def write_config_if_stale(self) -> None:
+        if self.stale_config:
+            atomic_write_json(self.config_file, self.config_dict)
+            self.stale_config = False
 
 
 def _fmt(v: Any) -> str:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import socket
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
@@ -63,19 +64,39 @@ class LocalBackend:
         return errors
 
 
+def check_ray_address(address: str, timeout: float = 3.0) -> None:
+    """Refuse a cluster address nothing answers at, within ``timeout`` seconds: ``ray.init``
+    would otherwise retry for minutes. ``auto`` is resolved by Ray itself."""
+    if address in ("", "auto", "local"):
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise UserError(f"--address {address!r}: use auto, HOST:PORT or ray://HOST:PORT")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as e:
+        reason = "no answer" if isinstance(e, TimeoutError) else e.strerror or str(e)
+        raise UserError(f"no Ray cluster answers at {address} ({reason})") from None
+
+
 class RayBackend:
     """One-CPU Ray tasks, at most ``jobs`` in flight; ``address`` '' starts a local Ray."""
 
     def __init__(self, address: str = ""):
+        check_ray_address(address)
         self.address = address
 
     def run(self, tasks: list[IRLConfig], jobs: int) -> list[str]:
         import ray
 
-        if self.address:
-            ray.init(address=self.address, log_to_driver=False)
-        else:
-            ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False)
+        try:
+            if self.address:
+                ray.init(address=self.address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False)
+        except ConnectionError as e:  # e.g. --address auto with no cluster running
+            raise UserError(f"cannot connect to Ray at {self.address or 'a local Ray'}: "
+                            f"{e}") from None
         try:
             remote = ray.remote(num_cpus=1)(run_task)
             pending, errors = {}, []

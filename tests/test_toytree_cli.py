@@ -112,6 +112,19 @@ BAD = [
     (["claims", "--from", "/nonexistent-folder"], "no curves file"),
     (["run", "--policy-lr", "1e300", "--iterations", "3", "--seeds", "1"], "NaN"),
     ([], "required"),
+    (["run", "--policy-lr", "nan"], "argument --policy-lr: must be a finite number, got 'nan'"),
+    (["run", "--policy-lr=-inf"], "argument --policy-lr: must be a finite number"),
+    (["run", "--horizon", "0"], "horizon must be an integer >= depth (6), got 0"),
+    (["run", "--shaky", "1.5"], "shaky must be in [0, 1), got 1.5"),
+    (["run", "--method", "foo"], "unknown method 'foo'"),
+    (["run", "--gamma", "1.5"], "gamma must be in [0, 1], got 1.5"),
+    (["run", "--seeds", "0"], "seeds must be an integer >= 1, got 0"),
+    (["run", "--reward-weighting", "x"], "argument --reward-weighting: invalid choice: 'x'"),
+    (["run", "--out", ""], "--out must name a folder, got ''"),
+    (["figures", "--out", "", "--smoke"], "--out must name a folder, got ''"),
+    (["figures", "--out", "pyproject.toml", "--smoke"], "cannot write to output folder"),
+    (["figures", "--grid-branchings", "10", "x"], "argument --grid-branchings: invalid int"),
+    (["figures", "--workers", "0", "--smoke", "--out", "/proc/nope"], "cannot write"),
 ]
 
 
@@ -132,6 +145,18 @@ def test_bad_input_is_one_line_and_exit_code_2():
         assert process.returncode == 2, (args, stderr)
         assert "Traceback" not in stderr and len(stderr.strip().splitlines()) == 1, (args, stderr)
         assert message in stderr and stdout == "", (args, stderr)
+
+
+def test_a_bug_keeps_its_traceback(monkeypatch):
+    """Only bad input becomes one line: any other exception is ours and propagates."""
+    import toytree.cli
+
+    def bug(args):
+        raise ValueError("a bug, not bad input")
+
+    monkeypatch.setattr(toytree.cli, "command_run", bug)
+    with pytest.raises(ValueError, match="a bug"):
+        main(["run"])
 
 
 def test_corrupt_curves_are_rejected(tmp_path):
