@@ -42,6 +42,7 @@ class Timer:
             finally:
                 self.seconds += time.perf_counter() - start
                 self.calls += 1
+
         return timed
 
 
@@ -68,9 +69,13 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
-        config = IRLConfig(env="Hopper-v5", demos=demos_path(args.demos, Path(tmp)),
-                           bootstrap="erb+eqb", eval_episodes=args.eval_episodes,
-                           out=str(Path(tmp) / "run"))
+        config = IRLConfig(
+            env="Hopper-v5",
+            demos=demos_path(args.demos, Path(tmp)),
+            bootstrap="erb+eqb",
+            eval_episodes=args.eval_episodes,
+            out=str(Path(tmp) / "run"),
+        )
         irl = IRLRun(config)
         timers = {k: Timer() for k in ("update", "batch", "reward", "rollout", "evaluation")}
         phase: dict = {}
@@ -95,17 +100,25 @@ def main() -> None:
             updates = timers["update"].calls - before["update"][2]
             per_step = dt["rollout"] / max(rollout_steps, 1)
             full = row["sac_s"] + 10_000 * per_step + dt["reward"]
-            print(f"iteration {row['iteration']}: {row['iteration_s']:.1f} s in all "
-                  f"(det return {row['det_return_mean']:.0f})")
-            print(f"  SAC phase {row['sac_s']:.1f} s: {updates} updates {dt['update']:.1f} s "
-                  f"({updates / dt['update']:.0f}/s), ERB batches + relabelling "
-                  f"{dt['batch']:.1f} s, acting + simulation "
-                  f"{row['sac_s'] - dt['update'] - dt['batch']:.1f} s")
-            print(f"  learner trajectories {dt['rollout']:.2f} s ({rollout_steps} env steps, "
-                  f"{per_step * 1e6:.0f} us each), reward step {dt['reward']:.2f} s, "
-                  f"evaluation {dt['evaluation']:.1f} s ({eval_steps} env steps)")
-            print(f"  iteration as defined (5000 SAC steps + 10k rollout steps + reward step, "
-                  f"no evaluation), full-length trajectories: {full:.1f} s (target <= 25 s)")
+            print(
+                f"iteration {row['iteration']}: {row['iteration_s']:.1f} s in all "
+                f"(det return {row['det_return_mean']:.0f})"
+            )
+            print(
+                f"  SAC phase {row['sac_s']:.1f} s: {updates} updates {dt['update']:.1f} s "
+                f"({updates / dt['update']:.0f}/s), ERB batches + relabelling "
+                f"{dt['batch']:.1f} s, acting + simulation "
+                f"{row['sac_s'] - dt['update'] - dt['batch']:.1f} s"
+            )
+            print(
+                f"  learner trajectories {dt['rollout']:.2f} s ({rollout_steps} env steps, "
+                f"{per_step * 1e6:.0f} us each), reward step {dt['reward']:.2f} s, "
+                f"evaluation {dt['evaluation']:.1f} s ({eval_steps} env steps)"
+            )
+            print(
+                f"  iteration as defined (5000 SAC steps + 10k rollout steps + reward step, "
+                f"no evaluation), full-length trajectories: {full:.1f} s (target <= 25 s)"
+            )
             print(f"  SAC updates are {dt['update'] / full:.0%} of it")
 
 

@@ -73,10 +73,14 @@ def main() -> None:
     via_torch = learner_rollouts(args.env, args.steps, through_torch=True)
     print(f"{args.env}, {args.steps} env steps each")
     print(f"bare env.step, random actions       {base:8.0f} steps/s")
-    print(f"learner rollouts, numpy actor       {ours:8.0f} steps/s  ratio {ours / base:.2f}x"
-          "  (target >= 0.7x)")
-    print(f"learner rollouts, torch actor       {via_torch:8.0f} steps/s  ratio "
-          f"{via_torch / base:.2f}x")
+    print(
+        f"learner rollouts, numpy actor       {ours:8.0f} steps/s  ratio {ours / base:.2f}x"
+        "  (target >= 0.7x)"
+    )
+    print(
+        f"learner rollouts, torch actor       {via_torch:8.0f} steps/s  ratio "
+        f"{via_torch / base:.2f}x"
+    )
 
 
 if __name__ == "__main__":

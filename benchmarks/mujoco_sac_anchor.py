@@ -21,17 +21,30 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        run = train_expert(ExpertConfig(env="InvertedPendulum-v5", seed=args.seed,
-                                        steps=args.steps, eval_every=1000, eval_episodes=5,
-                                        checkpoint_every=args.steps, out=tmp))
+        run = train_expert(
+            ExpertConfig(
+                env="InvertedPendulum-v5",
+                seed=args.seed,
+                steps=args.steps,
+                eval_every=1000,
+                eval_episodes=5,
+                checkpoint_every=args.steps,
+                out=tmp,
+            )
+        )
         rows = run.rows()
     print("step  deterministic  stochastic  wall_s")
     for r in rows:
-        print(f"{r['step']:>6} {float(r['det_return_mean']):10.1f} "
-              f"{float(r['stoch_return_mean']):10.1f} {r['wall_s']:>8}")
+        print(
+            f"{r['step']:>6} {float(r['det_return_mean']):10.1f} "
+            f"{float(r['stoch_return_mean']):10.1f} {r['wall_s']:>8}"
+        )
     hit = next((r["step"] for r in rows if float(r["det_return_mean"]) >= 1000), None)
-    print(f"first evaluation at 1000: step {hit}" if hit else
-          f"FAIL: never reached 1000 in {args.steps} steps")
+    print(
+        f"first evaluation at 1000: step {hit}"
+        if hit
+        else f"FAIL: never reached 1000 in {args.steps} steps"
+    )
 
 
 if __name__ == "__main__":

@@ -38,14 +38,27 @@ def stable_baselines(updates: int, batch: int, fill: np.ndarray) -> float:
     from stable_baselines3.common.logger import configure
 
     env = gym.make("Hopper-v5")
-    model = SAC("MlpPolicy", env, learning_rate=1e-3, buffer_size=len(fill[0]),
-                batch_size=batch, tau=0.005, gamma=0.99, ent_coef=0.2, learning_starts=0,
-                policy_kwargs={"net_arch": [256, 256]}, device="cpu", seed=0, verbose=0)
+    model = SAC(
+        "MlpPolicy",
+        env,
+        learning_rate=1e-3,
+        buffer_size=len(fill[0]),
+        batch_size=batch,
+        tau=0.005,
+        gamma=0.99,
+        ent_coef=0.2,
+        learning_starts=0,
+        policy_kwargs={"net_arch": [256, 256]},
+        device="cpu",
+        seed=0,
+        verbose=0,
+    )
     model.set_logger(configure(None, []))
     obs, act, rew, nxt = fill
     for i in range(len(obs)):
-        model.replay_buffer.add(obs[i:i + 1], nxt[i:i + 1], act[i:i + 1], rew[i:i + 1],
-                                np.zeros(1), [{}])
+        model.replay_buffer.add(
+            obs[i : i + 1], nxt[i : i + 1], act[i : i + 1], rew[i : i + 1], np.zeros(1), [{}]
+        )
     model.train(gradient_steps=20, batch_size=batch)  # warm-up
     start = time.perf_counter()
     model.train(gradient_steps=updates, batch_size=batch)
@@ -57,8 +70,9 @@ def profile(updates: int, batch: int) -> None:
     learner = Learner(SACConfig(env="Hopper-v5", batch_size=batch, replay_size=10_000))
     rng = np.random.default_rng(0)
     for _ in range(5000):
-        learner.buffer.store(rng.normal(size=11), rng.uniform(-1, 1, 3), 1.0,
-                             rng.normal(size=11), False)
+        learner.buffer.store(
+            rng.normal(size=11), rng.uniform(-1, 1, 3), 1.0, rng.normal(size=11), False
+        )
     for _ in range(20):
         learner.sac.update(learner.uniform_batch())
     with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as prof:
@@ -76,9 +90,12 @@ def main() -> None:
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
     n = 20_000
-    fill = (rng.normal(size=(n, 11)).astype(np.float32),
-            rng.uniform(-1, 1, (n, 3)).astype(np.float32),
-            rng.normal(size=n).astype(np.float32), rng.normal(size=(n, 11)).astype(np.float32))
+    fill = (
+        rng.normal(size=(n, 11)).astype(np.float32),
+        rng.uniform(-1, 1, (n, 3)).astype(np.float32),
+        rng.normal(size=n).astype(np.float32),
+        rng.normal(size=(n, 11)).astype(np.float32),
+    )
     ups_ours = ours(args.updates, args.batch, fill)
     ups_sb3 = stable_baselines(args.updates, args.batch, fill)
     print(f"batch {args.batch}, 256x256, 1 torch thread, {args.updates} updates each")

@@ -25,8 +25,9 @@ class ReplayBuffer:
         self.ptr = 0
         self.size = 0
 
-    def store(self, obs: np.ndarray, act: np.ndarray, rew: float, next_obs: np.ndarray,
-              terminated: bool) -> None:
+    def store(
+        self, obs: np.ndarray, act: np.ndarray, rew: float, next_obs: np.ndarray, terminated: bool
+    ) -> None:
         i = self.ptr
         d = self.data
         d["obs"][i], d["act"][i], d["rew"][i] = obs, act, rew

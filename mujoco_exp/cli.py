@@ -35,10 +35,12 @@ def _demos(args: argparse.Namespace) -> None:
     from mujoco_exp.demos import record_demos
 
     meta = record_demos(config)
-    print(f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
-          f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
-          f"stochastic {meta['expert_stoch_return_mean']:.1f} +- "
-          f"{meta['expert_stoch_return_std']:.1f} ({meta['eval_episodes']} episodes each)")
+    print(
+        f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
+        f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
+        f"stochastic {meta['expert_stoch_return_mean']:.1f} +- "
+        f"{meta['expert_stoch_return_std']:.1f} ({meta['eval_episodes']} episodes each)"
+    )
 
 
 def _irl(args: argparse.Namespace) -> None:
@@ -59,8 +61,9 @@ def _sweep(args: argparse.Namespace) -> None:
     base = config_from_args(args, IRLConfig, exclude=SWEEP_GRID)
     if args.jobs < 0:
         raise UserError(f"--jobs must be >= 0, got {args.jobs}")
-    tasks = make_tasks(base, args.envs.split(","), parse_methods(args.methods), args.seeds,
-                       args.demos, args.out)
+    tasks = make_tasks(
+        base, args.envs.split(","), parse_methods(args.methods), args.seeds, args.demos, args.out
+    )
     errors = sweep(tasks, args.backend, args.jobs, args.address)
     if errors:
         raise UserError(f"{len(errors)} of {len(tasks)} runs failed; first: {errors[0]}")
@@ -94,26 +97,47 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_irl)
     p = sub.add_parser("sweep", help="env x method x seed IRL runs in parallel processes")
     p.add_argument("--envs", default="Hopper-v5", help="comma-separated env ids")
-    p.add_argument("--methods", default="maxentirl:none,maxentirl:erb,maxentirl:erb+eqb",
-                   help="comma-separated OBJECTIVE:BOOTSTRAP pairs")
-    p.add_argument("--seeds", default=[0, 1, 2], type=comma_separated(int, "integers"),
-                   help="comma-separated seeds (default: 0,1,2)")
-    p.add_argument("--demos", default="experts/{env}/demos.npz",
-                   help="demonstrations; {env} is replaced by the env id")
+    p.add_argument(
+        "--methods",
+        default="maxentirl:none,maxentirl:erb,maxentirl:erb+eqb",
+        help="comma-separated OBJECTIVE:BOOTSTRAP pairs",
+    )
+    p.add_argument(
+        "--seeds",
+        default=[0, 1, 2],
+        type=comma_separated(int, "integers"),
+        help="comma-separated seeds (default: 0,1,2)",
+    )
+    p.add_argument(
+        "--demos",
+        default="experts/{env}/demos.npz",
+        help="demonstrations; {env} is replaced by the env id",
+    )
     p.add_argument("--out", default="runs/sweep", help="root of the run folders")
     p.add_argument("--jobs", type=int, default=0, help="parallel runs (0: the core count)")
     p.add_argument("--backend", default="local", help="execution backend: local or ray")
-    p.add_argument("--address", default="",
-                   help="ray: cluster address (auto, ray://HOST:10001); default a local Ray")
+    p.add_argument(
+        "--address",
+        default="",
+        help="ray: cluster address (auto, ray://HOST:10001); default a local Ray",
+    )
     add_arguments(p, IRLConfig, exclude=SWEEP_GRID)
     p.set_defaults(func=_sweep)
     p = sub.add_parser("report", help="curves and iterations-to-X%% tables of IRL runs")
     p.add_argument("runs", nargs="+", help="run folders, or folders holding run folders")
     p.add_argument("--out", default="results/mujoco/report", help="folder of figures + table")
-    p.add_argument("--expert-return", type=finite_float, default=None,
-                   help="deterministic expert return (default: read from the demos' .json)")
-    p.add_argument("--iterations", type=int, default=None,
-                   help="read only each run's first N iterations (compare at a common budget)")
+    p.add_argument(
+        "--expert-return",
+        type=finite_float,
+        default=None,
+        help="deterministic expert return (default: read from the demos' .json)",
+    )
+    p.add_argument(
+        "--iterations",
+        type=int,
+        default=None,
+        help="read only each run's first N iterations (compare at a common budget)",
+    )
     p.set_defaults(func=_report)
     p = sub.add_parser("demo", help="live lecture demo: none vs erb+eqb side by side")
     add_arguments(p, DemoConfig)

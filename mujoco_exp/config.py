@@ -89,10 +89,15 @@ class IRLConfig(SACConfig):
     bootstrap: str = _doc("none", "expert bootstrapping of the SAC learner", choices=BOOTSTRAPS)
     expert_fraction: float = _doc(0.5, "ERB: share of expert transitions in each SAC batch")
     alpha_expert: float = _doc(1.0, "EQB: entropy weight alpha_E of V_EQB on expert rows")
-    eqb_value: str = _doc("soft-max", "EQB: value on expert rows, soft-max is the paper's Eq. 6 "
-                          "(ablations: toytree.recipes.expert_row_value)", choices=EQB_VALUES)
+    eqb_value: str = _doc(
+        "soft-max",
+        "EQB: value on expert rows, soft-max is the paper's Eq. 6 "
+        "(ablations: toytree.recipes.expert_row_value)",
+        choices=EQB_VALUES,
+    )
     eqb_without_next_action: bool = _doc(
-        False, "EQB plumbing check: ignore every a'_E, so erb+eqb must equal erb bit for bit")
+        False, "EQB plumbing check: ignore every a'_E, so erb+eqb must equal erb bit for bit"
+    )
     expert_episodes: int = _doc(4, "demo episodes used (f-IRL: Hopper 4, others 16)")
     iterations: int = _doc(200, "IRL iterations (f-IRL Hopper: 200)")
     sac_steps: int = _doc(5000, "SAC env steps per iteration on the learned reward")
@@ -102,9 +107,12 @@ class IRLConfig(SACConfig):
     reward_lr: float = _doc(1e-4, "Adam learning rate of r(s)")
     reward_weight_decay: float = _doc(1e-3, "Adam weight decay of r(s)")
     reward_clamp: float = _doc(10.0, "r(s) output clamped to [-c, c]")
-    reward_net: str = _doc("firl", "layer structure of r(s): firl (f-IRL's MLPReward: Linear, "
-                           "Linear+ReLU, Linear) or mlp (ReLU after both hidden layers)",
-                           choices=REWARD_NETS)
+    reward_net: str = _doc(
+        "firl",
+        "layer structure of r(s): firl (f-IRL's MLPReward: Linear, "
+        "Linear+ReLU, Linear) or mlp (ReLU after both hidden layers)",
+        choices=REWARD_NETS,
+    )
     freeze_reward: bool = _doc(False, "never update r(s): keep it at its initialisation")
     disc_steps: int = _doc(1200, "f-IRL: discriminator steps per iteration")
     disc_batch: int = _doc(800, "f-IRL: discriminator batch per class")
@@ -124,8 +132,11 @@ class DemoConfig:
     seed: int = _doc(0, "seed of both runs")
     refresh: float = _doc(10.0, "seconds between redraws")
     out: str = _doc("runs/demo", "root of the two run folders and of demo.png")
-    fresh: bool = _doc(False, "start afresh: delete this demo's two run folders and demo.png "
-                       "under --out first (a finished demo is otherwise refused)")
+    fresh: bool = _doc(
+        False,
+        "start afresh: delete this demo's two run folders and demo.png "
+        "under --out first (a finished demo is otherwise refused)",
+    )
 
 
 def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:
@@ -146,26 +157,41 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
     if isinstance(config, ExpertConfig):
         positive += ["steps", "eval_every", "checkpoint_every", "checkpoint_minutes"]
     if isinstance(config, IRLConfig):
-        positive += ["iterations", "sac_steps", "learner_episodes", "horizon", "reward_hidden",
-                     "reward_lr", "expert_episodes", "disc_steps", "disc_batch", "disc_lr"]
+        positive += [
+            "iterations",
+            "sac_steps",
+            "learner_episodes",
+            "horizon",
+            "reward_hidden",
+            "reward_lr",
+            "expert_episodes",
+            "disc_steps",
+            "disc_batch",
+            "disc_lr",
+        ]
         if not 0.0 <= config.expert_fraction <= 1.0:
-            raise ConfigError(
-                f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
+            raise ConfigError(f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
         if config.alpha_expert <= 0:
             raise ConfigError(f"--alpha-expert must be positive, got {config.alpha_expert}")
         if config.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
-        for name, allowed in (("bootstrap", BOOTSTRAPS), ("reward_net", REWARD_NETS),
-                              ("eqb_value", EQB_VALUES)):
+        for name, allowed in (
+            ("bootstrap", BOOTSTRAPS),
+            ("reward_net", REWARD_NETS),
+            ("eqb_value", EQB_VALUES),
+        ):
             if getattr(config, name) not in allowed:
-                raise ConfigError(f"unknown {name.replace('_', ' ')} {getattr(config, name)!r}; "
-                                  f"choose from {allowed}")
+                raise ConfigError(
+                    f"unknown {name.replace('_', ' ')} {getattr(config, name)!r}; "
+                    f"choose from {allowed}"
+                )
         if require_paths and not config.demos:
             raise ConfigError("--demos is required")
     for name in positive:
         if not getattr(config, name) > 0:
-            raise ConfigError(f"--{name.replace('_', '-')} must be positive, got "
-                              f"{getattr(config, name)}")
+            raise ConfigError(
+                f"--{name.replace('_', '-')} must be positive, got {getattr(config, name)}"
+            )
     if config.alpha <= 0:
         raise ConfigError(f"--alpha must be positive, got {config.alpha}")
     if not 0.0 <= config.gamma < 1.0:

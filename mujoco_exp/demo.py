@@ -23,8 +23,9 @@ from toytree.errors import ConfigError, UserError
 
 
 def demo_tasks(config: DemoConfig) -> list[IRLConfig]:
-    base = IRLConfig(iterations=config.iterations, eval_episodes=config.eval_episodes,
-                     demos="x", out="x")
+    base = IRLConfig(
+        iterations=config.iterations, eval_episodes=config.eval_episodes, demos="x", out="x"
+    )
     validate(base)
     demos = config.demos.format(env=config.env)
     if not Path(demos).is_file():
@@ -47,8 +48,10 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
                 shutil.rmtree(task.out)
         (out / "demo.png").unlink(missing_ok=True)
     elif all(finished_iterations(task) >= config.iterations for task in tasks):
-        raise UserError(f"{out} already holds a finished demo ({config.iterations} iterations "
-                        "each): pass --fresh to run it again, or choose another --out")
+        raise UserError(
+            f"{out} already holds a finished demo ({config.iterations} iterations "
+            "each): pass --fresh to run it again, or choose another --out"
+        )
     out.mkdir(parents=True, exist_ok=True)
     ctx = get_context("spawn")
     with ctx.Pool(len(tasks)) as pool:
@@ -80,8 +83,9 @@ def redraw(tasks: list[IRLConfig], out: Path, elapsed: float) -> tuple[Path, str
     """Draw what the runs have finished so far; returns (png path, one status line)."""
     started = [t.out for t in tasks if (Path(t.out) / "metrics.csv").exists()]
     groups = load_groups(started) if started else []
-    parts = [f"{g.bootstrap}: iteration {g.det.shape[1]}, det return {g.det[0, -1]:.0f}"
-             for g in groups]
+    parts = [
+        f"{g.bootstrap}: iteration {g.det.shape[1]}, det return {g.det[0, -1]:.0f}" for g in groups
+    ]
     status = f"[{elapsed:5.0f} s] " + ("; ".join(parts) if parts else "first iteration running")
     png = out / "demo.png"
     if groups:
@@ -92,4 +96,3 @@ def redraw(tasks: list[IRLConfig], out: Path, elapsed: float) -> tuple[Path, str
 
 def print_status(png: Path, status: str) -> None:
     print(f"{status}  (plot: {png})", flush=True)
-

@@ -45,9 +45,17 @@ from mujoco_exp.runs import atomic_write_bytes, atomic_write_json
 from toytree.errors import UserError
 
 SCHEMA = "mujoco_exp.demos/1"
-FIELDS = {"obs": np.float32, "actions": np.float32, "rewards": np.float32,
-          "next_obs": np.float32, "next_actions": np.float32, "has_next_action": bool,
-          "terminated": bool, "truncated": bool, "episode": np.int32}
+FIELDS = {
+    "obs": np.float32,
+    "actions": np.float32,
+    "rewards": np.float32,
+    "next_obs": np.float32,
+    "next_actions": np.float32,
+    "has_next_action": bool,
+    "terminated": bool,
+    "truncated": bool,
+    "episode": np.int32,
+}
 
 
 def package_versions() -> dict[str, str]:
@@ -77,24 +85,35 @@ def record_demos(config: DemosConfig) -> dict:
             next_obs, r, terminated, truncated, _ = env.step(action)
             done = terminated or truncated
             next_action = actor(next_obs, rng) if not terminated else np.zeros_like(action)
-            for k, v in zip(FIELDS, (obs, action, r, next_obs, next_action, not terminated,
-                                     terminated, truncated, ep), strict=True):
+            for k, v in zip(
+                FIELDS,
+                (obs, action, r, next_obs, next_action, not terminated, terminated, truncated, ep),
+                strict=True,
+            ):
                 rows[k].append(v)
             total += float(r)
             obs, action = next_obs, next_action
         returns.append(total)
-    arrays = {k: np.asarray(v, dtype=t) for (k, v), t in zip(rows.items(), FIELDS.values(),
-                                                              strict=True)}
+    arrays = {
+        k: np.asarray(v, dtype=t) for (k, v), t in zip(rows.items(), FIELDS.values(), strict=True)
+    }
     evaluation = evaluate(env, actor, config.seed + 1, config.eval_episodes, 0)
     meta = {
-        "schema": SCHEMA, "env": saved["env"], "obs_dim": int(arrays["obs"].shape[1]),
-        "act_dim": int(arrays["actions"].shape[1]), "episodes": config.episodes,
+        "schema": SCHEMA,
+        "env": saved["env"],
+        "obs_dim": int(arrays["obs"].shape[1]),
+        "act_dim": int(arrays["actions"].shape[1]),
+        "episodes": config.episodes,
         "transitions": len(arrays["obs"]),
         "actions": "stochastic" if config.stochastic else "deterministic (tanh of the mean)",
-        "demo_return_mean": float(np.mean(returns)), "demo_return_std": float(np.std(returns)),
-        "eval_episodes": config.eval_episodes, **{f"expert_{k}": v for k, v in evaluation.items()},
-        "expert_training_steps": int(saved["total_steps"]), "expert_actor": str(config.expert),
-        "expert_training_config": _training_config(config.expert), "seed": config.seed,
+        "demo_return_mean": float(np.mean(returns)),
+        "demo_return_std": float(np.std(returns)),
+        "eval_episodes": config.eval_episodes,
+        **{f"expert_{k}": v for k, v in evaluation.items()},
+        "expert_training_steps": int(saved["total_steps"]),
+        "expert_actor": str(config.expert),
+        "expert_training_config": _training_config(config.expert),
+        "seed": config.seed,
         "versions": package_versions(),
     }
     buf = io.BytesIO()
@@ -138,8 +157,14 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
 ACTION_SLACK = 1e-3  # relative: actions are tanh outputs, at most the bound itself
 
 
-def check_demos(data: dict[str, np.ndarray], path: str, env_id: str, obs_dim: int,
-                low: np.ndarray, high: np.ndarray) -> None:
+def check_demos(
+    data: dict[str, np.ndarray],
+    path: str,
+    env_id: str,
+    obs_dim: int,
+    low: np.ndarray,
+    high: np.ndarray,
+) -> None:
     """Refuse (``UserError``, naming the first bad row) demos that do not fit the schema or
     the env: ragged fields, wrong dimensions, NaN or inf, episodes out of order, actions
     outside the action space (a file recorded with other bounds or units)."""
@@ -151,15 +176,18 @@ def check_demos(data: dict[str, np.ndarray], path: str, env_id: str, obs_dim: in
     act_dim = len(high)
     for name in ("obs", "next_obs", "actions", "next_actions"):
         if data[name].ndim != 2:
-            raise UserError(f"demos {path} have {name} of shape {data[name].shape}, not "
-                            f"({n}, dim)")
+            raise UserError(f"demos {path} have {name} of shape {data[name].shape}, not ({n}, dim)")
     if data["obs"].shape[1] != obs_dim or data["actions"].shape[1] != act_dim:
-        raise UserError(f"demos {path} have obs/action dims {data['obs'].shape[1]}/"
-                        f"{data['actions'].shape[1]}, but {env_id} has {obs_dim}/{act_dim}")
+        raise UserError(
+            f"demos {path} have obs/action dims {data['obs'].shape[1]}/"
+            f"{data['actions'].shape[1]}, but {env_id} has {obs_dim}/{act_dim}"
+        )
     for name, like in (("next_obs", "obs"), ("next_actions", "actions")):
         if data[name].shape[1] != data[like].shape[1]:
-            raise UserError(f"demos {path} are corrupt: {name} has {data[name].shape[1]} "
-                            f"columns, {like} {data[like].shape[1]}")
+            raise UserError(
+                f"demos {path} are corrupt: {name} has {data[name].shape[1]} "
+                f"columns, {like} {data[like].shape[1]}"
+            )
     for name in ("obs", "next_obs", "actions", "next_actions"):
         bad = ~np.isfinite(data[name]).all(axis=1)
         if bad.any():
@@ -171,9 +199,11 @@ def check_demos(data: dict[str, np.ndarray], path: str, env_id: str, obs_dim: in
     steps = np.diff(episode)
     if n and (episode[0] != 0 or ((steps != 0) & (steps != 1)).any()):
         row = 0 if episode[0] != 0 else int(np.argmax((steps != 0) & (steps != 1))) + 1
-        raise UserError(f"demos {path}: episode ids must run 0, 1, 2, ... one episode after "
-                        f"another; row {row} has episode {episode[row]}"
-                        + (f" after {episode[row - 1]}" if row else ""))
+        raise UserError(
+            f"demos {path}: episode ids must run 0, 1, 2, ... one episode after "
+            f"another; row {row} has episode {episode[row]}"
+            + (f" after {episode[row - 1]}" if row else "")
+        )
     slack = ACTION_SLACK * np.maximum(np.abs(low), np.abs(high))
     for name in ("actions", "next_actions"):
         outside = ((data[name] < low - slack) | (data[name] > high + slack)).any(axis=1)
@@ -181,9 +211,11 @@ def check_demos(data: dict[str, np.ndarray], path: str, env_id: str, obs_dim: in
             row = int(np.argmax(outside))
             x = data[name][row]
             dim = int(np.argmax(np.maximum(low - x, x - high)))
-            raise UserError(f"demos {path}: {name} row {row} is outside {env_id}'s action "
-                            f"space: {x[dim]:g} in dimension {dim}, bounds [{low[dim]:g}, "
-                            f"{high[dim]:g}]")
+            raise UserError(
+                f"demos {path}: {name} row {row} is outside {env_id}'s action "
+                f"space: {x[dim]:g} in dimension {dim}, bounds [{low[dim]:g}, "
+                f"{high[dim]:g}]"
+            )
 
 
 def expert_return(path: str | Path) -> float | None:
@@ -203,9 +235,24 @@ def smoke_demos(folder: str | Path, env_id: str, episodes: int) -> str:
     from mujoco_exp.expert import train_expert
 
     folder = Path(folder)
-    train_expert(ExpertConfig(env=env_id, steps=150, random_steps=100, hidden=16,
-                              eval_every=150, eval_episodes=1, out=str(folder / "expert")))
+    train_expert(
+        ExpertConfig(
+            env=env_id,
+            steps=150,
+            random_steps=100,
+            hidden=16,
+            eval_every=150,
+            eval_episodes=1,
+            out=str(folder / "expert"),
+        )
+    )
     path = folder / "demos.npz"
-    record_demos(DemosConfig(expert=str(folder / "expert" / "actor.pt"), episodes=episodes,
-                             eval_episodes=1, out=str(path)))
+    record_demos(
+        DemosConfig(
+            expert=str(folder / "expert" / "actor.pt"),
+            episodes=episodes,
+            eval_episodes=1,
+            out=str(path),
+        )
+    )
     return str(path)

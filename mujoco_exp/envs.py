@@ -34,8 +34,11 @@ def episode_seed(seed: int, stream: int, episode: int) -> int:
 
 
 def dims(env: gym.Env) -> tuple[int, int, float]:
-    return env.observation_space.shape[0], env.action_space.shape[0], float(
-        env.action_space.high[0])
+    return (
+        env.observation_space.shape[0],
+        env.action_space.shape[0],
+        float(env.action_space.high[0]),
+    )
 
 
 def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[float, int]:
@@ -50,8 +53,13 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[float, int]:
     return total, steps
 
 
-def evaluate(env: gym.Env, act: Callable[[np.ndarray, np.random.Generator | None], np.ndarray],
-             seed: int, episodes: int, index: int) -> dict[str, float]:
+def evaluate(
+    env: gym.Env,
+    act: Callable[[np.ndarray, np.random.Generator | None], np.ndarray],
+    seed: int,
+    episodes: int,
+    index: int,
+) -> dict[str, float]:
     """Deterministic and stochastic returns (mean, std) over ``episodes`` episodes each.
 
     ``index`` numbers the evaluation so each one sees fresh but reproducible start states.
@@ -59,16 +67,20 @@ def evaluate(env: gym.Env, act: Callable[[np.ndarray, np.random.Generator | None
     out: dict[str, float] = {}
     for name, stream in (("det", STREAM_EVAL_DET), ("stoch", STREAM_EVAL_STOCH)):
         rng = None if name == "det" else np.random.default_rng([seed, stream, index])
-        returns = [run_episode(env, lambda o, g=rng: act(o, g),
-                               episode_seed(seed, stream, index * episodes + k))[0]
-                   for k in range(episodes)]
+        returns = [
+            run_episode(
+                env, lambda o, g=rng: act(o, g), episode_seed(seed, stream, index * episodes + k)
+            )[0]
+            for k in range(episodes)
+        ]
         out[f"{name}_return_mean"] = float(np.mean(returns))
         out[f"{name}_return_std"] = float(np.std(returns))
     return out
 
 
-def fixed_horizon_states(env: gym.Env, policy: Policy, seed: int, horizon: int
-                         ) -> tuple[np.ndarray, float]:
+def fixed_horizon_states(
+    env: gym.Env, policy: Policy, seed: int, horizon: int
+) -> tuple[np.ndarray, float]:
     """States s_0..s_{T-1} of one trajectory of exactly ``horizon`` states, and its true return.
 
     As in f-IRL's fixed-horizon wrapper, after termination the terminal state is repeated (and
@@ -82,6 +94,6 @@ def fixed_horizon_states(env: gym.Env, policy: Policy, seed: int, horizon: int
         obs, r, terminated, truncated, _ = env.step(policy(obs))
         total += float(r)
         if terminated or truncated:
-            states[t + 1:] = obs
+            states[t + 1 :] = obs
             break
     return states, total

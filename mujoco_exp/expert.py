@@ -30,11 +30,19 @@ from toytree.errors import UserError
 
 def save_actor(run: RunDir, learner: Learner, name: str = "actor.pt") -> None:
     buf = io.BytesIO()
-    torch.save({"env": learner.config.env, "hidden": learner.config.hidden,
-                "obs_dim": learner.obs_dim, "act_dim": learner.act_dim,
-                "act_limit": learner.act_limit, "total_steps": learner.total_steps,
-                "seed": learner.config.seed,
-                "actor": learner.sac.actor.state_dict()}, buf)
+    torch.save(
+        {
+            "env": learner.config.env,
+            "hidden": learner.config.hidden,
+            "obs_dim": learner.obs_dim,
+            "act_dim": learner.act_dim,
+            "act_limit": learner.act_limit,
+            "total_steps": learner.total_steps,
+            "seed": learner.config.seed,
+            "actor": learner.sac.actor.state_dict(),
+        },
+        buf,
+    )
     atomic_write_bytes(run.path / name, buf.getvalue())
 
 
@@ -49,8 +57,10 @@ def train_expert(config: ExpertConfig) -> RunDir:
         steps = load_actor_file(str(actor_file))[0]["total_steps"]
         if steps >= config.steps:
             return run
-        raise UserError(f"{run.path} holds an expert trained for {steps} steps without its "
-                        f"checkpoint.pt, so it cannot be resumed; use another --out")
+        raise UserError(
+            f"{run.path} holds an expert trained for {steps} steps without its "
+            f"checkpoint.pt, so it cannot be resumed; use another --out"
+        )
     state = run.load()
     elapsed, last_checkpoint, best_return = 0.0, 0, -np.inf
     if state is not None:
@@ -67,13 +77,26 @@ def train_expert(config: ExpertConfig) -> RunDir:
     def checkpoint() -> None:
         weights = sum(float(p.detach().sum()) for p in learner.sac.actor.parameters())
         check_finite({"actor weights": weights}, f"at step {learner.total_steps}")
-        run.save({"learner": learner.state_dict(), "elapsed": elapsed + time.time() - start,
-                  "losses": losses, "best_return": best_return}, n_rows)
+        run.save(
+            {
+                "learner": learner.state_dict(),
+                "elapsed": elapsed + time.time() - start,
+                "losses": losses,
+                "best_return": best_return,
+            },
+            n_rows,
+        )
         save_actor(run, learner)
 
     start = last_checkpoint_time = time.time()
-    bar = tqdm(total=config.steps, initial=learner.total_steps, desc=f"expert {config.env}",
-               unit="step", smoothing=0.05, mininterval=5)
+    bar = tqdm(
+        total=config.steps,
+        initial=learner.total_steps,
+        desc=f"expert {config.env}",
+        unit="step",
+        smoothing=0.05,
+        mininterval=5,
+    )
     while learner.total_steps < config.steps:
         learner.run(1, learner.uniform_batch, record)
         bar.update(1)
@@ -81,23 +104,38 @@ def train_expert(config: ExpertConfig) -> RunDir:
             loss_q, loss_pi = np.mean(losses, axis=0) if losses else (float("nan"),) * 2
             losses.clear()
             if learner.total_steps > config.random_steps:
-                check_finite({"loss_q": loss_q, "loss_pi": loss_pi},
-                             f"at step {learner.total_steps}")
-            ev = evaluate(learner.eval_env, learner.sac.act, config.seed, config.eval_episodes,
-                          learner.total_steps // config.eval_every)
+                check_finite(
+                    {"loss_q": loss_q, "loss_pi": loss_pi}, f"at step {learner.total_steps}"
+                )
+            ev = evaluate(
+                learner.eval_env,
+                learner.sac.act,
+                config.seed,
+                config.eval_episodes,
+                learner.total_steps // config.eval_every,
+            )
             recent = learner.finished_returns[-10:]
-            run.append_row({"step": learner.total_steps, "episodes": learner.episodes,
-                            "wall_s": round(elapsed + time.time() - start, 1), **ev,
-                            "train_return_last10": float(np.mean(recent)) if recent else 0.0,
-                            "loss_q": float(loss_q), "loss_pi": float(loss_pi),
-                            "alpha": learner.sac.alpha})
+            run.append_row(
+                {
+                    "step": learner.total_steps,
+                    "episodes": learner.episodes,
+                    "wall_s": round(elapsed + time.time() - start, 1),
+                    **ev,
+                    "train_return_last10": float(np.mean(recent)) if recent else 0.0,
+                    "loss_q": float(loss_q),
+                    "loss_pi": float(loss_pi),
+                    "alpha": learner.sac.alpha,
+                }
+            )
             n_rows += 1
             if ev["det_return_mean"] > best_return:
                 best_return = ev["det_return_mean"]
                 save_actor(run, learner, "actor_best.pt")
             bar.set_postfix(det=round(ev["det_return_mean"]), stoch=round(ev["stoch_return_mean"]))
-        due = (learner.total_steps - last_checkpoint >= config.checkpoint_every
-               or time.time() - last_checkpoint_time >= 60 * config.checkpoint_minutes)
+        due = (
+            learner.total_steps - last_checkpoint >= config.checkpoint_every
+            or time.time() - last_checkpoint_time >= 60 * config.checkpoint_minutes
+        )
         if due and learner.obs is None:  # between episodes, so a resume continues exactly
             checkpoint()
             last_checkpoint, last_checkpoint_time = learner.total_steps, time.time()

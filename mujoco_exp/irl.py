@@ -42,10 +42,15 @@ STREAM_IRL = 7
 
 def expert_transitions(demos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Demo rows in the replay buffer's field names, plus a'_E and its existence flag."""
-    return {"obs": demos["obs"], "act": demos["actions"],
-            "rew": np.zeros(len(demos["obs"]), np.float32),  # relabelled in every batch
-            "next_obs": demos["next_obs"], "done": demos["terminated"].astype(np.float32),
-            "next_act_expert": demos["next_actions"], "has_next_action": demos["has_next_action"]}
+    return {
+        "obs": demos["obs"],
+        "act": demos["actions"],
+        "rew": np.zeros(len(demos["obs"]), np.float32),  # relabelled in every batch
+        "next_obs": demos["next_obs"],
+        "done": demos["terminated"].astype(np.float32),
+        "next_act_expert": demos["next_actions"],
+        "has_next_action": demos["has_next_action"],
+    }
 
 
 def expert_trajectories(demos: dict[str, np.ndarray], horizon: int) -> np.ndarray:
@@ -112,37 +117,41 @@ def check_q_bound(row: dict[str, float], bound: float, where: str) -> None:
     """Stop a critic that diverges without a NaN (at ERB fraction 1 its loss once reached
     8e19): |Q| is read from the row's mean Q on expert and learner rows (a lower estimate of
     max |Q|, so the check never fires early)."""
-    q = max((abs(row[k]) for k in ("expert_q", "learner_q") if math.isfinite(row[k])),
-            default=0.0)
+    q = max((abs(row[k]) for k in ("expert_q", "learner_q") if math.isfinite(row[k])), default=0.0)
     if q > Q_MARGIN * bound:
-        raise UserError(f"the critic diverged {where}: mean |Q| = {q:.3g} exceeds "
-                        f"{Q_MARGIN:g}x its bound {bound:.3g} = (c + alpha h + alpha_E log 2) / "
-                        "(1 - gamma); the last good checkpoint is kept")
+        raise UserError(
+            f"the critic diverged {where}: mean |Q| = {q:.3g} exceeds "
+            f"{Q_MARGIN:g}x its bound {bound:.3g} = (c + alpha h + alpha_E log 2) / "
+            "(1 - gamma); the last good checkpoint is kept"
+        )
 
 
 class IRLRun:
     def __init__(self, config: IRLConfig):
         self.config = config
-        self.learner = Learner(config, alpha_expert=config.alpha_expert,
-                               eqb_value=config.eqb_value)
+        self.learner = Learner(config, alpha_expert=config.alpha_expert, eqb_value=config.eqb_value)
         limit = self.learner.env.spec.max_episode_steps
         if limit is not None and config.horizon > limit:
             raise UserError(f"--horizon {config.horizon} exceeds {config.env}'s limit {limit}")
         demos = load_demos(config.demos, config.env, config.expert_episodes)
         self.expert = expert_transitions(demos)
         device = self.learner.sac.device
-        self.expert_trajs = torch.as_tensor(expert_trajectories(demos, config.horizon),
-                                            device=device)
+        self.expert_trajs = torch.as_tensor(
+            expert_trajectories(demos, config.horizon), device=device
+        )
         obs_dim = self.learner.obs_dim
-        self.reward = RewardNet(obs_dim, config.reward_hidden, config.reward_clamp,
-                                config.reward_net).to(device)
-        self.reward_optimizer = torch.optim.Adam(self.reward.parameters(), lr=config.reward_lr,
-                                                 weight_decay=config.reward_weight_decay)
+        self.reward = RewardNet(
+            obs_dim, config.reward_hidden, config.reward_clamp, config.reward_net
+        ).to(device)
+        self.reward_optimizer = torch.optim.Adam(
+            self.reward.parameters(), lr=config.reward_lr, weight_decay=config.reward_weight_decay
+        )
         self.disc = self.disc_optimizer = None
         if config.objective != "maxentirl":
             self.disc = Discriminator(obs_dim).to(device)
-            self.disc_optimizer = torch.optim.Adam(self.disc.parameters(), lr=config.disc_lr,
-                                                   weight_decay=1e-4)
+            self.disc_optimizer = torch.optim.Adam(
+                self.disc.parameters(), lr=config.disc_lr, weight_decay=1e-4
+            )
         self.rng = np.random.default_rng([config.seed, STREAM_IRL])
         self.fraction = 0.0 if config.bootstrap == "none" else config.expert_fraction
         self.iteration = 0
@@ -150,8 +159,14 @@ class IRLRun:
     def sac_batch(self) -> dict[str, torch.Tensor]:
         """An ERB batch (Algorithm 1: B_P = B_E u B_P) with every reward relabelled by r(s)."""
         learner = self.learner
-        rows = erb_batch(self.expert, learner.buffer.data, self.config.batch_size,
-                         self.fraction, learner.rng, learner_size=learner.buffer.size)
+        rows = erb_batch(
+            self.expert,
+            learner.buffer.data,
+            self.config.batch_size,
+            self.fraction,
+            learner.rng,
+            learner_size=learner.buffer.size,
+        )
         batch = learner.to_torch(rows)
         with torch.no_grad():
             batch["rew"] = self.reward(batch["obs"])
@@ -179,26 +194,50 @@ class IRLRun:
         sac_time = time.time() - start
 
         policy_rng = np.random.default_rng([config.seed, STREAM_LEARNER, self.iteration])
-        trajs, returns = zip(*(fixed_horizon_states(
-            learner.eval_env, lambda o: learner.sac.act(o, policy_rng),
-            episode_seed(config.seed, STREAM_LEARNER, self.iteration * 1000 + k),
-            config.horizon) for k in range(config.learner_episodes)), strict=True)
+        trajs, returns = zip(
+            *(
+                fixed_horizon_states(
+                    learner.eval_env,
+                    lambda o: learner.sac.act(o, policy_rng),
+                    episode_seed(config.seed, STREAM_LEARNER, self.iteration * 1000 + k),
+                    config.horizon,
+                )
+                for k in range(config.learner_episodes)
+            ),
+            strict=True,
+        )
         learner_trajs = torch.as_tensor(np.stack(trajs), device=learner.sac.device)
         reward_loss, disc_loss, reward_means = self.update_reward(learner_trajs)
 
-        ev = evaluate(learner.eval_env, learner.sac.act, config.seed, config.eval_episodes,
-                      self.iteration)
+        ev = evaluate(
+            learner.eval_env, learner.sac.act, config.seed, config.eval_episodes, self.iteration
+        )
         self.iteration += 1
         loss_q, loss_pi = (losses / max(n_updates, 1)).tolist()
-        row = {"iteration": self.iteration, "env_steps": learner.total_steps, **ev,
-               "learner_return_mean": float(np.mean(returns)), "reward_loss": reward_loss,
-               "disc_loss": disc_loss, "loss_q": loss_q, "loss_pi": loss_pi,
-               **row_means(stats.tolist()), **reward_means, "alpha": learner.sac.alpha,
-               "sac_s": round(sac_time, 2), "iteration_s": round(time.time() - start, 2)}
-        check_finite({k: row[k] for k in ("reward_loss", "loss_q", "loss_pi",
-                                          "det_return_mean")}, f"in iteration {self.iteration}")
-        check_q_bound(row, q_bound(config, learner.act_dim, learner.act_limit, learner.sac.alpha),
-                      f"in iteration {self.iteration}")
+        row = {
+            "iteration": self.iteration,
+            "env_steps": learner.total_steps,
+            **ev,
+            "learner_return_mean": float(np.mean(returns)),
+            "reward_loss": reward_loss,
+            "disc_loss": disc_loss,
+            "loss_q": loss_q,
+            "loss_pi": loss_pi,
+            **row_means(stats.tolist()),
+            **reward_means,
+            "alpha": learner.sac.alpha,
+            "sac_s": round(sac_time, 2),
+            "iteration_s": round(time.time() - start, 2),
+        }
+        check_finite(
+            {k: row[k] for k in ("reward_loss", "loss_q", "loss_pi", "det_return_mean")},
+            f"in iteration {self.iteration}",
+        )
+        check_q_bound(
+            row,
+            q_bound(config, learner.act_dim, learner.act_limit, learner.sac.alpha),
+            f"in iteration {self.iteration}",
+        )
         return row
 
     def update_reward(self, learner_trajs: torch.Tensor) -> tuple[float, float, dict[str, float]]:
@@ -210,14 +249,22 @@ class IRLRun:
         disc_loss = float("nan")
         r_learner = self.reward(learner_trajs.reshape(-1, obs_dim))
         r_expert = self.reward(self.expert_trajs.reshape(-1, obs_dim))
-        means = {"reward_expert_mean": float(r_expert.detach().mean()),
-                 "reward_learner_mean": float(r_learner.detach().mean())}
+        means = {
+            "reward_expert_mean": float(r_expert.detach().mean()),
+            "reward_learner_mean": float(r_learner.detach().mean()),
+        }
         if self.disc is None:
             loss = maxentirl_loss(r_learner, r_expert, horizon)
         else:
             disc_loss = train_discriminator(
-                self.disc, self.disc_optimizer, self.expert_trajs.reshape(-1, obs_dim),
-                learner_trajs.reshape(-1, obs_dim), config.disc_steps, config.disc_batch, self.rng)
+                self.disc,
+                self.disc_optimizer,
+                self.expert_trajs.reshape(-1, obs_dim),
+                learner_trajs.reshape(-1, obs_dim),
+                config.disc_steps,
+                config.disc_batch,
+                self.rng,
+            )
             # f-IRL adds as many expert trajectories (resampled) as learner ones to the loss.
             picks = self.rng.integers(0, len(self.expert_trajs), n)
             states = torch.cat([learner_trajs, self.expert_trajs[picks]])
@@ -232,11 +279,15 @@ class IRLRun:
         return float(loss.detach()), disc_loss, means
 
     def state_dict(self) -> dict:
-        return {"learner": self.learner.state_dict(), "reward": self.reward.state_dict(),
-                "reward_optimizer": self.reward_optimizer.state_dict(),
-                "disc": self.disc.state_dict() if self.disc else None,
-                "disc_optimizer": self.disc_optimizer.state_dict() if self.disc else None,
-                "rng": self.rng.bit_generator.state, "iteration": self.iteration}
+        return {
+            "learner": self.learner.state_dict(),
+            "reward": self.reward.state_dict(),
+            "reward_optimizer": self.reward_optimizer.state_dict(),
+            "disc": self.disc.state_dict() if self.disc else None,
+            "disc_optimizer": self.disc_optimizer.state_dict() if self.disc else None,
+            "rng": self.rng.bit_generator.state,
+            "iteration": self.iteration,
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.learner.load_state_dict(state["learner"])
@@ -263,13 +314,15 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     if meta.is_file() and not (run.path / "demos.json").exists():
         atomic_write_bytes(run.path / "demos.json", meta.read_bytes())
     desc = f"{config.env} {config.objective} {config.bootstrap} s{config.seed}"
-    with tqdm(total=config.iterations, initial=irl.iteration, desc=desc, unit="it",
-              disable=not progress) as bar:
+    with tqdm(
+        total=config.iterations, initial=irl.iteration, desc=desc, unit="it", disable=not progress
+    ) as bar:
         while irl.iteration < config.iterations:
             row = irl.iterate()
             run.append_row(row)
             run.save({"irl": irl.state_dict()}, n_rows=irl.iteration)
             bar.update(1)
-            bar.set_postfix(det=round(row["det_return_mean"]),
-                            stoch=round(row["stoch_return_mean"]))
+            bar.set_postfix(
+                det=round(row["det_return_mean"]), stoch=round(row["stoch_return_mean"])
+            )
     return run

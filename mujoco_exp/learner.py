@@ -19,14 +19,12 @@ BatchFn = Callable[[], dict[str, torch.Tensor]]
 
 
 class Learner:
-    def __init__(self, config: SACConfig, alpha_expert: float = 1.0,
-                 eqb_value: str = "soft-max"):
+    def __init__(self, config: SACConfig, alpha_expert: float = 1.0, eqb_value: str = "soft-max"):
         self.config = config
         self.env = make_env(config.env)
         self.eval_env = make_env(config.env)
         self.obs_dim, self.act_dim, self.act_limit = dims(self.env)
-        self.sac = SAC(self.obs_dim, self.act_dim, self.act_limit, config, alpha_expert,
-                       eqb_value)
+        self.sac = SAC(self.obs_dim, self.act_dim, self.act_limit, config, alpha_expert, eqb_value)
         self.buffer = ReplayBuffer(self.obs_dim, self.act_dim, config.replay_size)
         self.rng = np.random.default_rng([config.seed, STREAM_TRAIN])
         self.total_steps = 0
@@ -41,17 +39,21 @@ class Learner:
         return self.to_torch({k: v[idx] for k, v in self.buffer.data.items()})
 
     def to_torch(self, batch: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
-        return {k: torch.from_numpy(np.ascontiguousarray(v)).to(self.sac.device)
-                for k, v in batch.items()}
+        return {
+            k: torch.from_numpy(np.ascontiguousarray(v)).to(self.sac.device)
+            for k, v in batch.items()
+        }
 
-    def run(self, n_steps: int, batch_fn: BatchFn,
-            on_update: Callable[[UpdateInfo], None] | None = None) -> None:
+    def run(
+        self, n_steps: int, batch_fn: BatchFn, on_update: Callable[[UpdateInfo], None] | None = None
+    ) -> None:
         """``n_steps`` environment steps, each followed by one SAC update on ``batch_fn()``
         (updates start once the random-action phase is over)."""
         for _ in range(n_steps):
             if self.obs is None:
                 self.obs, _ = self.env.reset(
-                    seed=episode_seed(self.config.seed, STREAM_TRAIN, self.episodes))
+                    seed=episode_seed(self.config.seed, STREAM_TRAIN, self.episodes)
+                )
                 self.episode_return = 0.0
             if self.total_steps < self.config.random_steps:
                 action = self.rng.uniform(-self.act_limit, self.act_limit, self.act_dim)

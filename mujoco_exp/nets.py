@@ -82,10 +82,12 @@ class TwinQ(nn.Module):
         for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True):
             # nn.Linear's default init (Kaiming uniform with a = sqrt 5), per critic.
             bound = 1 / math.sqrt(n_in)
-            self.weights.append(nn.Parameter(torch.empty(n_critics, n_in, n_out).uniform_(
-                -bound, bound)))
-            self.biases.append(nn.Parameter(torch.empty(n_critics, 1, n_out).uniform_(
-                -bound, bound)))
+            self.weights.append(
+                nn.Parameter(torch.empty(n_critics, n_in, n_out).uniform_(-bound, bound))
+            )
+            self.biases.append(
+                nn.Parameter(torch.empty(n_critics, 1, n_out).uniform_(-bound, bound))
+            )
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """Returns Q of shape (n_critics, batch)."""
@@ -110,8 +112,12 @@ class RewardNet(nn.Module):
     def __init__(self, obs_dim: int, hidden: int, clamp: float, structure: str = "firl"):
         super().__init__()
         if structure == "firl":
-            self.net = nn.Sequential(nn.Linear(obs_dim, hidden), nn.Linear(hidden, hidden),
-                                     nn.ReLU(), nn.Linear(hidden, 1))
+            self.net = nn.Sequential(
+                nn.Linear(obs_dim, hidden),
+                nn.Linear(hidden, hidden),
+                nn.ReLU(),
+                nn.Linear(hidden, 1),
+            )
         elif structure == "mlp":
             self.net = mlp([obs_dim, hidden, hidden, 1])
         else:

@@ -44,7 +44,8 @@ class Discriminator(nn.Module):
         self.inp = nn.Linear(obs_dim, width)
         self.blocks = nn.ModuleList(
             nn.Sequential(nn.ReLU(), nn.Linear(width, width), nn.ReLU(), nn.Linear(width, width))
-            for _ in range(blocks))
+            for _ in range(blocks)
+        )
         self.out = nn.Sequential(nn.ReLU(), nn.Linear(width, 1))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
@@ -54,9 +55,15 @@ class Discriminator(nn.Module):
         return self.out(h).squeeze(-1)
 
 
-def train_discriminator(disc: Discriminator, optimizer: torch.optim.Optimizer,
-                        expert_states: torch.Tensor, learner_states: torch.Tensor, steps: int,
-                        batch: int, rng: np.random.Generator) -> float:
+def train_discriminator(
+    disc: Discriminator,
+    optimizer: torch.optim.Optimizer,
+    expert_states: torch.Tensor,
+    learner_states: torch.Tensor,
+    steps: int,
+    batch: int,
+    rng: np.random.Generator,
+) -> float:
     """``steps`` binary cross-entropy steps on ``batch`` states of each class; mean loss."""
     labels = torch.cat([torch.ones(batch), torch.zeros(batch)]).to(expert_states.device)
     total = 0.0

@@ -48,8 +48,9 @@ def find_runs(paths: list[str]) -> list[Path]:
     for p in map(Path, paths):
         if not p.exists():
             raise UserError(f"{p} does not exist")
-        for cfg in sorted([p / "config.json"] if (p / "config.json").exists()
-                          else p.rglob("config.json")):
+        for cfg in sorted(
+            [p / "config.json"] if (p / "config.json").exists() else p.rglob("config.json")
+        ):
             if json.loads(cfg.read_text()).get("kind") == "irl":
                 runs.append(cfg.parent)
     if not runs:
@@ -81,8 +82,9 @@ def method_name(config: dict) -> str:
     return name + (f" [{', '.join(changes)}]" if changes else "")
 
 
-def load_groups(paths: list[str], expert_override: float | None = None,
-                iterations: int | None = None) -> list[Group]:
+def load_groups(
+    paths: list[str], expert_override: float | None = None, iterations: int | None = None
+) -> list[Group]:
     """Runs grouped by env and method, each group cut to its shortest run and, when
     ``iterations`` is given, to its first ``iterations`` iterations (a common budget)."""
     if iterations is not None and iterations < 1:
@@ -96,11 +98,19 @@ def load_groups(paths: list[str], expert_override: float | None = None,
             rows = list(csv.DictReader(f))
         if rows:
             found.setdefault((config["env"], method_name(config)), []).append(
-                (config["seed"], config, rows, run))
+                (config["seed"], config, rows, run)
+            )
     groups = []
     order = {"none": 0, "erb": 1, "erb+eqb": 2}
-    for (env, method), members in sorted(found.items(), key=lambda kv: (
-            kv[0][0], kv[0][1].split("/")[0], order[kv[1][0][1]["bootstrap"]], kv[0][1])):
+    for (env, method), members in sorted(
+        found.items(),
+        key=lambda kv: (
+            kv[0][0],
+            kv[0][1].split("/")[0],
+            order[kv[1][0][1]["bootstrap"]],
+            kv[0][1],
+        ),
+    ):
         # Runs carry a copy of their demos' metadata; older ones only the demos path.
         first_run, first_config = members[0][3], members[0][1]
         expert = expert_override
@@ -114,11 +124,22 @@ def load_groups(paths: list[str], expert_override: float | None = None,
         if iterations is not None:
             n = min(n, iterations)
         columns = {k for _, _, rows, _ in members for k in rows[0]}
-        curves = {k: np.array([[_number(r.get(k)) for r in rows[:n]]
-                               for _, _, rows, _ in members]) for k in sorted(columns)}
-        groups.append(Group(env, method, members[0][1]["bootstrap"],
-                            [s for s, _, _, _ in members], curves.pop("det_return_mean"),
-                            curves.pop("stoch_return_mean"), expert, curves))
+        curves = {
+            k: np.array([[_number(r.get(k)) for r in rows[:n]] for _, _, rows, _ in members])
+            for k in sorted(columns)
+        }
+        groups.append(
+            Group(
+                env,
+                method,
+                members[0][1]["bootstrap"],
+                [s for s, _, _, _ in members],
+                curves.pop("det_return_mean"),
+                curves.pop("stoch_return_mean"),
+                expert,
+                curves,
+            )
+        )
     return groups
 
 
@@ -161,14 +182,25 @@ def speedup(base: float, base_last: int, ours: float, our_last: int) -> str:
 
 def table(groups: list[Group], level: float) -> list[str]:
     """Markdown table rows for one level: iterations, spread and speed-up over ``none``."""
-    lines = [f"### Iterations to {level:.0%} of the deterministic expert return",
-             "", "| env | method | seeds | iterations | per seed | 95% CI | speed-up vs none |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"### Iterations to {level:.0%} of the deterministic expert return",
+        "",
+        "| env | method | seeds | iterations | per seed | 95% CI | speed-up vs none |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for g in groups:
         last = g.det.shape[1]
         ours = first_reach(g.det.mean(0), level * g.expert)
-        base = next((b for b in groups if b.env == g.env and b.bootstrap == BASELINE
-                     and b.method.split("/")[0] == g.method.split("/")[0]), None)
+        base = next(
+            (
+                b
+                for b in groups
+                if b.env == g.env
+                and b.bootstrap == BASELINE
+                and b.method.split("/")[0] == g.method.split("/")[0]
+            ),
+            None,
+        )
         per_seed = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
         ci = "-"
         if len(g.seeds) >= MIN_SEEDS_FOR_CI:
@@ -178,8 +210,10 @@ def table(groups: list[Group], level: float) -> list[str]:
         if base is not None and base is not g:
             b_last = base.det.shape[1]
             up = speedup(first_reach(base.det.mean(0), level * g.expert), b_last, ours, last)
-        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {fmt_iters(ours, last)} | "
-                     f"{per_seed} | {ci} | {up} |")
+        lines.append(
+            f"| {g.env} | {g.method} | {len(g.seeds)} | {fmt_iters(ours, last)} | "
+            f"{per_seed} | {ci} | {up} |"
+        )
     return lines
 
 
@@ -187,21 +221,26 @@ def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
     """Markdown rows: the deterministic return averaged over each seed's last ``window``
     iterations, as a share of the expert's; a method that reaches a level and falls back shows
     here, where the iterations-to-level tables cannot see it."""
-    lines = [f"### Deterministic return over the last {window} iterations",
-             "", "| env | method | seeds | iterations | mean (% of expert) | per seed |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"### Deterministic return over the last {window} iterations",
+        "",
+        "| env | method | seeds | iterations | mean (% of expert) | per seed |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for g in groups:
         per_seed = g.det[:, -window:].mean(1)
         seeds = ", ".join(f"{v:.0f}" for v in per_seed)
-        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {g.det.shape[1]} | "
-                     f"{per_seed.mean():.0f} ({per_seed.mean() / g.expert:.0%}) | {seeds} |")
+        lines.append(
+            f"| {g.env} | {g.method} | {len(g.seeds)} | {g.det.shape[1]} | "
+            f"{per_seed.mean():.0f} ({per_seed.mean() / g.expert:.0%}) | {seeds} |"
+        )
     return lines
 
 
 def normalised_scores(g: Group, budget: int) -> np.ndarray:
     """Per seed: the deterministic return over iterations ``budget - FINAL_WINDOW + 1`` to
     ``budget``, as a share of the expert's (a window, so one lucky evaluation does not decide)."""
-    return g.det[:, max(budget - FINAL_WINDOW, 0):budget].mean(1) / g.expert
+    return g.det[:, max(budget - FINAL_WINDOW, 0) : budget].mean(1) / g.expert
 
 
 def interval_table(groups: list[Group]) -> list[str]:
@@ -209,23 +248,35 @@ def interval_table(groups: list[Group]) -> list[str]:
     with its 95% bootstrap interval over seeds, and the probability that a seed of the method
     beats a seed of MaxEntIRL alone (``none``) at that budget, with its interval (the two
     methods' seeds resampled separately)."""
-    lines = [f"### Interval estimates: expert-normalised return (mean of the {FINAL_WINDOW} "
-             "iterations up to each budget), IQM over seeds [95% CI]; P(improvement) over none",
-             "", "| env | method | seeds | budget | IQM [95% CI] | P(improvement over none) "
-             "[95% CI] |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"### Interval estimates: expert-normalised return (mean of the {FINAL_WINDOW} "
+        "iterations up to each budget), IQM over seeds [95% CI]; P(improvement) over none",
+        "",
+        "| env | method | seeds | budget | IQM [95% CI] | P(improvement over none) [95% CI] |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for g in groups:
-        base = next((b for b in groups if b.env == g.env and b.bootstrap == BASELINE
-                     and b.method.split("/")[0] == g.method.split("/")[0]), None)
+        base = next(
+            (
+                b
+                for b in groups
+                if b.env == g.env
+                and b.bootstrap == BASELINE
+                and b.method.split("/")[0] == g.method.split("/")[0]
+            ),
+            None,
+        )
         for budget in (b for b in BUDGETS if b <= g.det.shape[1]):
             x = normalised_scores(g, budget)
             value = stats.show(stats.iqm(x), *stats.interval((x,), stats.iqm))
             p = "-"
             if base is not None and base is not g and budget <= base.det.shape[1]:
                 y = normalised_scores(base, budget)
-                p = stats.show(stats.probability_of_improvement(x, y),
-                               *stats.interval((x, y), stats.probability_of_improvement))
-            lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {budget} | {value} | "
-                         f"{p} |")
+                p = stats.show(
+                    stats.probability_of_improvement(x, y),
+                    *stats.interval((x, y), stats.probability_of_improvement),
+                )
+            lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {budget} | {value} | {p} |")
     return lines
 
 
@@ -233,7 +284,7 @@ def stays_fraction(curve: np.ndarray, level: float) -> float:
     """Share of the iterations from the first one at ``level`` (inclusive) to the last that are
     at ``level`` or above: 1 for a method that stays, NaN for one that never gets there."""
     first = first_reach(curve, level)
-    return float("nan") if np.isnan(first) else float(np.mean(curve[int(first) - 1:] >= level))
+    return float("nan") if np.isnan(first) else float(np.mean(curve[int(first) - 1 :] >= level))
 
 
 def loss_slope(loss: np.ndarray) -> float:
@@ -247,27 +298,37 @@ def loss_slope(loss: np.ndarray) -> float:
 def stability_table(groups: list[Group], level: float = 0.9) -> list[str]:
     """Markdown rows: how a method stays once it gets to ``level``, and how its critic loss
     moves (the EQB stability study's measures), per seed."""
-    lines = [f"### Staying at {level:.0%} of the expert, and the critic loss",
-             "", "| env | method | seeds | iterations | first at level | share of later iterations "
-             "at level | critic-loss slope per iteration | critic loss, last iteration |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"### Staying at {level:.0%} of the expert, and the critic loss",
+        "",
+        "| env | method | seeds | iterations | first at level | share of later iterations "
+        "at level | critic-loss slope per iteration | critic loss, last iteration |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for g in groups:
         last = g.det.shape[1]
         loss = g.metrics.get("loss_q", np.full_like(g.det, np.nan))
         first = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
-        stays = ", ".join("-" if np.isnan(v) else f"{v:.0%}"
-                          for v in (stays_fraction(c, level * g.expert) for c in g.det))
+        stays = ", ".join(
+            "-" if np.isnan(v) else f"{v:.0%}"
+            for v in (stays_fraction(c, level * g.expert) for c in g.det)
+        )
         slopes = ", ".join(f"{round(loss_slope(seed_loss), 3) + 0.0:+.3f}" for seed_loss in loss)
         finals = ", ".join(f"{v:.3g}" for v in loss[:, -1])
-        lines.append(f"| {g.env} | {g.method} | {len(g.seeds)} | {last} | {first} | {stays} | "
-                     f"{slopes} | {finals} |")
+        lines.append(
+            f"| {g.env} | {g.method} | {len(g.seeds)} | {last} | {first} | {stays} | "
+            f"{slopes} | {finals} |"
+        )
     return lines
 
 
 DIAGNOSTIC_PANELS = (
     ("critic loss L_Q", ("loss_q",), True),
-    ("squared TD error (solid: expert rows, dashed: learner rows)",
-     ("expert_td2", "learner_td2"), True),
+    (
+        "squared TD error (solid: expert rows, dashed: learner rows)",
+        ("expert_td2", "learner_td2"),
+        True,
+    ),
     ("Q(s, a)", ("expert_q", "learner_q"), False),
     ("EQB bonus: V - max(Q_m(s', a'_E), Q_m(s', a~'))", ("eqb_bonus",), False),
     ("r(s): mean on expert states minus mean on learner states", ("reward_contrast",), False),
@@ -295,9 +356,15 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
                 m["reward_contrast"] = m["reward_expert_mean"] - m["reward_learner_mean"]
                 for style, column in zip(("-", "--"), columns, strict=False):
                     x = np.arange(1, m[column].shape[1] + 1)
-                    ax.plot(x, np.nanmean(m[column], 0) if np.isfinite(m[column]).any()
-                            else np.full(len(x), np.nan), style, color=f"C{colour}",
-                            label=g.method if style == "-" else None)
+                    ax.plot(
+                        x,
+                        np.nanmean(m[column], 0)
+                        if np.isfinite(m[column]).any()
+                        else np.full(len(x), np.nan),
+                        style,
+                        color=f"C{colour}",
+                        label=g.method if style == "-" else None,
+                    )
             ax.set_title(title, fontsize=9)
             ax.set_xlabel("iteration")
             ax.xaxis.get_major_locator().set_params(integer=True)
@@ -343,16 +410,20 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
     return written
 
 
-def report(paths: list[str], out: str, expert_override: float | None = None,
-           iterations: int | None = None) -> str:
+def report(
+    paths: list[str], out: str, expert_override: float | None = None, iterations: int | None = None
+) -> str:
     groups = load_groups(paths, expert_override, iterations)
     out_dir = Path(out)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UserError(f"cannot write the report to {out_dir}: {e.strerror or e}") from None
-    lines = ["Expert returns (deterministic): " + ", ".join(
-        sorted({f"{g.env} {g.expert:.1f}" for g in groups})), ""]
+    lines = [
+        "Expert returns (deterministic): "
+        + ", ".join(sorted({f"{g.env} {g.expert:.1f}" for g in groups})),
+        "",
+    ]
     for level in LEVELS:
         lines += table(groups, level) + [""]
     lines += final_table(groups) + [""]

@@ -68,14 +68,12 @@ class RunDir:
                 self.check_writable()
             else:
                 if self.path.exists() and any(self.path.iterdir()):
-                    raise UserError(f"{self.path} is not empty and holds no run; "
-                                    "use another --out")
+                    raise UserError(f"{self.path} is not empty and holds no run; use another --out")
                 self.path.mkdir(parents=True, exist_ok=True)
                 self.check_writable()
                 atomic_write_json(self.config_file, self.config_dict)
         except OSError as e:
-            raise UserError(f"cannot write the run folder {self.path}: "
-                            f"{e.strerror or e}") from None
+            raise UserError(f"cannot write the run folder {self.path}: {e.strerror or e}") from None
 
     def check_config(self, mutable: tuple[str, ...]) -> None:
         try:
@@ -84,11 +82,16 @@ class RunDir:
             raise UserError(f"{self.config_file} is unreadable: {e}") from None
         if not isinstance(old, dict):
             raise UserError(f"{self.config_file} is unreadable: not a JSON object")
-        diff = sorted(k for k in set(old) | set(self.config_dict)
-                      if old.get(k) != self.config_dict.get(k) and k not in mutable)
+        diff = sorted(
+            k
+            for k in set(old) | set(self.config_dict)
+            if old.get(k) != self.config_dict.get(k) and k not in mutable
+        )
         if diff:
-            raise UserError(f"{self.path} holds a run with a different config "
-                            f"(differs in: {', '.join(diff)}); use another --out")
+            raise UserError(
+                f"{self.path} holds a run with a different config "
+                f"(differs in: {', '.join(diff)}); use another --out"
+            )
         self.stale_config = old != self.config_dict
 
     def check_writable(self) -> None:
@@ -143,8 +146,10 @@ class RunDir:
         if not isinstance(state, dict) or not isinstance(state.get("n_rows"), int):
             raise UserError(f"checkpoint {self.checkpoint} is corrupt: no row count")
         if state["n_rows"] > len(self.rows()):
-            raise UserError(f"{self.metrics} holds {len(self.rows())} rows but the checkpoint "
-                            f"counts {state['n_rows']}: the run folder is damaged")
+            raise UserError(
+                f"{self.metrics} holds {len(self.rows())} rows but the checkpoint "
+                f"counts {state['n_rows']}: the run folder is damaged"
+            )
         self.keep_rows(state["n_rows"])
         self.write_config_if_stale()
         return state
@@ -165,5 +170,7 @@ def check_finite(values: dict[str, float], where: str) -> None:
     """Stop a diverged run before it writes anything (the last good checkpoint stays)."""
     bad = [k for k, v in values.items() if not math.isfinite(v)]
     if bad:
-        raise UserError(f"training diverged ({', '.join(bad)} is NaN or inf) {where}; "
-                        "the last good checkpoint is kept")
+        raise UserError(
+            f"training diverged ({', '.join(bad)} is NaN or inf) {where}; "
+            "the last good checkpoint is kept"
+        )

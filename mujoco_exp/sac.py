@@ -32,9 +32,20 @@ def resolve_device(name: str) -> torch.device:
 # Per-row sums behind UpdateInfo.stats, for expert rows (E), learner rows (L) and EQB rows:
 # each ``*_rows`` entry counts the rows, so a sum over updates divided by it is a row mean.
 ROW_STATS = (
-    "expert_rows", "expert_td2", "expert_q", "expert_target", "expert_logp_next",
-    "learner_rows", "learner_td2", "learner_q", "learner_target", "learner_logp_next",
-    "eqb_rows", "eqb_expert_weight", "eqb_q_gap", "eqb_bonus",
+    "expert_rows",
+    "expert_td2",
+    "expert_q",
+    "expert_target",
+    "expert_logp_next",
+    "learner_rows",
+    "learner_td2",
+    "learner_q",
+    "learner_target",
+    "learner_logp_next",
+    "eqb_rows",
+    "eqb_expert_weight",
+    "eqb_q_gap",
+    "eqb_bonus",
 )
 
 
@@ -61,8 +72,15 @@ class CriticTarget:
 
 
 class SAC:
-    def __init__(self, obs_dim: int, act_dim: int, act_limit: float, config: SACConfig,
-                 alpha_expert: float = 1.0, eqb_value: str = "soft-max"):
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        act_limit: float,
+        config: SACConfig,
+        alpha_expert: float = 1.0,
+        eqb_value: str = "soft-max",
+    ):
         self.device = resolve_device(config.device)
         torch.manual_seed(config.seed)
         self.actor = Actor(obs_dim, act_dim, config.hidden, act_limit).to(self.device)
@@ -71,10 +89,12 @@ class SAC:
         fused = {"fused": True}
         self.pi_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.lr, **fused)
         self.q_optimizer = torch.optim.Adam(self.critic.parameters(), lr=config.lr, **fused)
-        self.log_alpha = torch.tensor(float(np.log(config.alpha)), device=self.device,
-                                      requires_grad=config.auto_alpha)
-        self.alpha_optimizer = (torch.optim.Adam([self.log_alpha], lr=config.lr)
-                                if config.auto_alpha else None)
+        self.log_alpha = torch.tensor(
+            float(np.log(config.alpha)), device=self.device, requires_grad=config.auto_alpha
+        )
+        self.alpha_optimizer = (
+            torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
+        )
         self.target_entropy = -float(act_dim)
         self.gamma, self.tau, self.alpha_expert = config.gamma, config.tau, alpha_expert
         self.eqb_value = eqb_value
@@ -141,13 +161,15 @@ class SAC:
 
         info = UpdateInfo(loss_q.detach(), loss_pi.detach(), logp_pi.detach().mean())
         if "is_expert" in batch:
-            info.stats = self.row_stats(batch["is_expert"], td2.detach().mean(0),
-                                        q.detach().mean(0), target)
+            info.stats = self.row_stats(
+                batch["is_expert"], td2.detach().mean(0), q.detach().mean(0), target
+            )
         return info
 
     @torch.no_grad()
-    def row_stats(self, is_expert: torch.Tensor, td2: torch.Tensor, q: torch.Tensor,
-                  target: CriticTarget) -> torch.Tensor:
+    def row_stats(
+        self, is_expert: torch.Tensor, td2: torch.Tensor, q: torch.Tensor, target: CriticTarget
+    ) -> torch.Tensor:
         """``ROW_STATS`` of one update: row counts and per-row sums (no host sync)."""
         per_row = torch.stack([torch.ones_like(q), td2, q, target.backup, target.logp_a2])
         expert = is_expert.to(q.dtype)
@@ -174,26 +196,42 @@ class SAC:
         # One target-critic call evaluates Q_m at (s', a~') for all rows and at (s', a'_E)
         # for the EQB rows.
         a2_expert = batch["next_act_expert"][eqb_rows] if len(eqb_rows) else a2[:0]
-        q_targ = self.critic_targ(torch.cat([o2, o2[eqb_rows]]),
-                                  torch.cat([a2, a2_expert])).min(0).values
+        q_targ = (
+            self.critic_targ(torch.cat([o2, o2[eqb_rows]]), torch.cat([a2, a2_expert]))
+            .min(0)
+            .values
+        )
         q_pi_targ = q_targ[: len(o2)]
-        q_expert_targ = q_pi_targ.index_put((eqb_rows,), q_targ[len(o2):])
+        q_expert_targ = q_pi_targ.index_put((eqb_rows,), q_targ[len(o2) :])
         logp_expert = None
         if self.eqb_value == "entropy-kept":
             logp_expert = logp_a2.index_put(
-                (eqb_rows,), self.actor.log_prob(o2[eqb_rows], a2_expert))
+                (eqb_rows,), self.actor.log_prob(o2[eqb_rows], a2_expert)
+            )
         alpha = self.log_alpha.exp()
-        backup = bootstrapped_target(r, d, q_pi_targ, logp_a2, q_expert_targ, use_eqb,
-                                     self.gamma, alpha, self.alpha_expert, self.eqb_value,
-                                     logp_expert)
+        backup = bootstrapped_target(
+            r,
+            d,
+            q_pi_targ,
+            logp_a2,
+            q_expert_targ,
+            use_eqb,
+            self.gamma,
+            alpha,
+            self.alpha_expert,
+            self.eqb_value,
+            logp_expert,
+        )
         # Recomputed for the diagnostics only (y_E hides V where d = 1).
-        v_expert = expert_row_value(self.eqb_value, q_expert_targ, q_pi_targ, logp_a2, alpha,
-                                    self.alpha_expert, logp_expert)
+        v_expert = expert_row_value(
+            self.eqb_value, q_expert_targ, q_pi_targ, logp_a2, alpha, self.alpha_expert, logp_expert
+        )
         return CriticTarget(backup, q_pi_targ, logp_a2, q_expert_targ, use_eqb, v_expert)
 
     def state_dict(self) -> dict:
         return {
-            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
             "critic_targ": self.critic_targ.state_dict(),
             "pi_optimizer": self.pi_optimizer.state_dict(),
             "q_optimizer": self.q_optimizer.state_dict(),

@@ -30,22 +30,31 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.mean((x > y) + 0.5 * (x == y)))
 
 
-def interval(samples: tuple[np.ndarray, ...], statistic: Callable[..., float],
-             seed: int = 0) -> tuple[float, float]:
+def interval(
+    samples: tuple[np.ndarray, ...], statistic: Callable[..., float], seed: int = 0
+) -> tuple[float, float]:
     """95% percentile-bootstrap interval of ``statistic(*samples)``, each sample (a method's
     seeds) resampled on its own: stratified by method. NaN with fewer than 2 seeds in a sample."""
     if min(len(s) for s in samples) < 2:
         return float("nan"), float("nan")
     with warnings.catch_warnings():  # a constant resampled statistic is a valid, narrow interval
         warnings.simplefilter("ignore")
-        result = stats.bootstrap(samples, statistic, vectorized=False, paired=False,
-                                 n_resamples=RESAMPLES, confidence_level=CONFIDENCE,
-                                 method="percentile", rng=np.random.default_rng(seed))
+        result = stats.bootstrap(
+            samples,
+            statistic,
+            vectorized=False,
+            paired=False,
+            n_resamples=RESAMPLES,
+            confidence_level=CONFIDENCE,
+            method="percentile",
+            rng=np.random.default_rng(seed),
+        )
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
-def seed_interval(n_seeds: int, statistic: Callable[[np.ndarray], float],
-                  seed: int = 0) -> tuple[float, float]:
+def seed_interval(
+    n_seeds: int, statistic: Callable[[np.ndarray], float], seed: int = 0
+) -> tuple[float, float]:
     """``interval`` for a statistic of a set of seeds given by their indices (for statistics of
     whole curves, such as the first iteration at which the mean curve reaches a level)."""
     return interval((np.arange(n_seeds),), lambda idx: statistic(idx.astype(int)), seed)

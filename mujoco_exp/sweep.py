@@ -95,8 +95,9 @@ class RayBackend:
             else:
                 ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False)
         except ConnectionError as e:  # e.g. --address auto with no cluster running
-            raise UserError(f"cannot connect to Ray at {self.address or 'a local Ray'}: "
-                            f"{e}") from None
+            raise UserError(
+                f"cannot connect to Ray at {self.address or 'a local Ray'}: {e}"
+            ) from None
         try:
             remote = ray.remote(num_cpus=1)(run_task)
             pending, errors = {}, []
@@ -125,30 +126,45 @@ def parse_methods(text: str) -> list[tuple[str, str]]:
     for item in text.split(","):
         objective, _, bootstrap = item.strip().partition(":")
         if objective not in OBJECTIVES or bootstrap not in BOOTSTRAPS:
-            raise UserError(f"bad method {item!r}: use OBJECTIVE:BOOTSTRAP with objective in "
-                            f"{OBJECTIVES} and bootstrap in {BOOTSTRAPS}")
+            raise UserError(
+                f"bad method {item!r}: use OBJECTIVE:BOOTSTRAP with objective in "
+                f"{OBJECTIVES} and bootstrap in {BOOTSTRAPS}"
+            )
         methods.append((objective, bootstrap))
     return methods
 
 
-def make_tasks(base: IRLConfig, envs: list[str], methods: list[tuple[str, str]],
-               seeds: list[int], demos: str, out: str) -> list[IRLConfig]:
+def make_tasks(
+    base: IRLConfig,
+    envs: list[str],
+    methods: list[tuple[str, str]],
+    seeds: list[int],
+    demos: str,
+    out: str,
+) -> list[IRLConfig]:
     """One config per env x method x seed; ``demos`` may contain ``{env}``."""
     tasks = []
     for env in envs:
         for objective, bootstrap in methods:
             for seed in seeds:
                 folder = Path(out) / env / f"{objective}_{bootstrap}" / f"seed{seed}"
-                task = dataclasses.replace(base, env=env, objective=objective,
-                                           bootstrap=bootstrap, seed=seed,
-                                           demos=demos.format(env=env), out=str(folder))
+                task = dataclasses.replace(
+                    base,
+                    env=env,
+                    objective=objective,
+                    bootstrap=bootstrap,
+                    seed=seed,
+                    demos=demos.format(env=env),
+                    out=str(folder),
+                )
                 validate(task)
                 tasks.append(task)
     return tasks
 
 
-def sweep(tasks: list[IRLConfig], backend: str = "local", jobs: int = 0,
-          address: str = "") -> list[str]:
+def sweep(
+    tasks: list[IRLConfig], backend: str = "local", jobs: int = 0, address: str = ""
+) -> list[str]:
     """Run every task with the named backend; returns the failed tasks' one-line errors."""
     if backend not in BACKENDS:
         raise UserError(f"unknown backend {backend!r}; choose from {sorted(BACKENDS)}")

@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -75,8 +76,7 @@ for b, depth in [(3, 4), (10, 6), (15, 6)]:
 
 # %%
 demo = small.expert_demo()
-for row in zip(demo.node, demo.action, demo.next_node, demo.next_action, demo.done,
-               strict=True):
+for row in zip(demo.node, demo.action, demo.next_node, demo.next_action, demo.done, strict=True):
     print("node {} action {} -> next node {} next expert action {} done {}".format(*row))
 
 # %% [markdown]
@@ -119,9 +119,11 @@ for row in zip(demo.node, demo.action, demo.next_node, demo.next_action, demo.do
 config = ToyConfig(branching=3, depth=4, iterations=course.sized(200, 60))
 snapshot_iterations = sorted({int(i) for i in np.linspace(0, config.iterations, 11)})
 result = train(config, "maxentirl", seed=0, snapshot_iterations=snapshot_iterations)
-print(f"true return: {result.returns[0]:.3f} before learning, "
-      f"{result.returns[-1]:.3f} after {config.iterations} iterations "
-      f"(expert {expert_return(config):.0f})")
+print(
+    f"true return: {result.returns[0]:.3f} before learning, "
+    f"{result.returns[-1]:.3f} after {config.iterations} iterations "
+    f"(expert {expert_return(config):.0f})"
+)
 
 # %% [markdown]
 # ## Watching it learn
@@ -137,8 +139,9 @@ print(f"true return: {result.returns[0]:.3f} before learning, "
 import ipywidgets as widgets
 
 tree_panel = course.SliderPanel(
-    widgets.SelectionSlider(options=snapshot_iterations, value=snapshot_iterations[-1],
-                            description="iteration"),
+    widgets.SelectionSlider(
+        options=snapshot_iterations, value=snapshot_iterations[-1], description="iteration"
+    ),
     lambda iteration: course.learning_tree_drawing(small, result, iteration),
 )
 tree_panel
@@ -152,10 +155,12 @@ tree_panel
 # %%
 paper_config = ToyConfig(iterations=course.sized(300, 20))
 paper_tree = TreeMDP(branching=10, depth=6)
-paper_result = train(paper_config, "maxentirl", seed=0,
-                     snapshot_iterations=(paper_config.iterations,))
-fig, caption = course.learning_tree_drawing(paper_tree, paper_result, paper_config.iterations,
-                                            colour_by="q")
+paper_result = train(
+    paper_config, "maxentirl", seed=0, snapshot_iterations=(paper_config.iterations,)
+)
+fig, caption = course.learning_tree_drawing(
+    paper_tree, paper_result, paper_config.iterations, colour_by="q"
+)
 print(caption.replace("&pi;", "pi"))
 course.show(fig)
 
@@ -178,8 +183,9 @@ exact = soft_value_iteration(small, reward=reward_table)
 path = small.first_node[: small.depth]
 learned_q = final.values("q", path)[:, 0]
 for level, (q_learned, q_exact) in enumerate(zip(learned_q, exact.q[path, 0], strict=True)):
-    print(f"level {level}: learner Q(s, left) = {q_learned:6.3f}, "
-          f"soft value iteration {q_exact:6.3f}")
+    print(
+        f"level {level}: learner Q(s, left) = {q_learned:6.3f}, soft value iteration {q_exact:6.3f}"
+    )
 
 # %% [markdown]
 # ## Try this

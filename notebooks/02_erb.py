@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -50,8 +51,9 @@ from toytree import ToyConfig, expert_return, recipes
 print("a batch of 100 at fraction 0.5:", recipes.erb_split(100, 0.5), "(expert, learner)")
 expert = {"state": np.array([0, 1, 11]), "next_expert_action": np.array([0, 0, 0])}
 learner = {"state": np.array([3, 4, 5, 6, 7, 8])}
-batch = recipes.erb_batch(expert, learner, batch_size=8, expert_fraction=0.25,
-                          rng=np.random.default_rng(0))
+batch = recipes.erb_batch(
+    expert, learner, batch_size=8, expert_fraction=0.25, rng=np.random.default_rng(0)
+)
 for key, values in batch.items():
     print(f"{key:20s}", values)
 
@@ -65,8 +67,9 @@ for key, values in batch.items():
 # %%
 SEEDS = course.sized(5, 2)
 base = ToyConfig(iterations=course.sized(300, 30))
-fig, table = course.comparison_drawing(base, ["maxentirl", "erb"], SEEDS,
-                                       "b = 10, $\\eta_\\pi = 10^{-3}$")
+fig, table = course.comparison_drawing(
+    base, ["maxentirl", "erb"], SEEDS, "b = 10, $\\eta_\\pi = 10^{-3}$"
+)
 course.show(fig)
 
 # %%
@@ -100,16 +103,20 @@ course.precompute(FRACTIONS, lambda f: course.curves(fraction_config(f), "erb", 
 fraction_panel = course.SliderPanel(
     widgets.SelectionSlider(options=FRACTIONS, value=0.5, description="expert fraction"),
     lambda f: course.curves_drawing(
-        {"maxentirl": course.curves(base, "maxentirl", SEEDS),
-         "erb": course.curves(fraction_config(f), "erb", SEEDS)},
-        expert_return(base), f"ERB with {f:.0%} expert transitions",
+        {
+            "maxentirl": course.curves(base, "maxentirl", SEEDS),
+            "erb": course.curves(fraction_config(f), "erb", SEEDS),
+        },
+        expert_return(base),
+        f"ERB with {f:.0%} expert transitions",
     ),
 )
 fraction_panel
 
 # %%
-same = np.array_equal(course.curves(fraction_config(0.0), "erb", SEEDS),
-                      course.curves(base, "maxentirl", SEEDS))
+same = np.array_equal(
+    course.curves(fraction_config(0.0), "erb", SEEDS), course.curves(base, "maxentirl", SEEDS)
+)
 print("ERB at fraction 0 is MaxEntIRL, bit for bit:", same)
 for f in FRACTIONS:
     final = course.curves(fraction_config(f), "erb", SEEDS)[:, -1]

@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -88,14 +89,20 @@ import numpy as np
 from toytree import recipes
 
 checks = []
-for q_policy, q_expert, alpha in [(1.3, 2.1, 1.0), (0.0, -3.0, 0.2), (5.0, 5.0, 1.0),
-                                  (-2.0, 4.0, 2.5)]:
+for q_policy, q_expert, alpha in [
+    (1.3, 2.1, 1.0),
+    (0.0, -3.0, 0.2),
+    (5.0, 5.0, 1.0),
+    (-2.0, 4.0, 2.5),
+]:
     w_grid, v_grid = course.brute_force_meta_value(q_policy, q_expert, alpha)
     w_closed = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
     v_closed = float(recipes.eqb_value(q_expert, q_policy, alpha))
     checks.append((v_closed, v_grid))
-    print(f"Q(a~')={q_policy:5.1f} Q(a'_E)={q_expert:5.1f} alpha={alpha}: "
-          f"w {w_closed:.5f} (grid {w_grid:.5f}), V {v_closed:.6f} (grid {v_grid:.6f})")
+    print(
+        f"Q(a~')={q_policy:5.1f} Q(a'_E)={q_expert:5.1f} alpha={alpha}: "
+        f"w {w_closed:.5f} (grid {w_grid:.5f}), V {v_closed:.6f} (grid {v_grid:.6f})"
+    )
 worst = max(abs(closed - grid) for closed, grid in checks)
 print(f"largest gap between closed form and brute force: {worst:.1e}")
 
@@ -107,8 +114,9 @@ print(f"largest gap between closed form and brute force: {worst:.1e}")
 
 # %%
 logp_policy, logp_expert = -0.5, -2.0
-w_grid, v_grid = course.brute_force_meta_value(1.3, 2.1, 0.2, logp_policy=logp_policy,
-                                               logp_expert=logp_expert)
+w_grid, v_grid = course.brute_force_meta_value(
+    1.3, 2.1, 0.2, logp_policy=logp_policy, logp_expert=logp_expert
+)
 v_kept = float(recipes.eqb_value_with_entropy(2.1, logp_expert, 1.3, logp_policy, 0.2))
 print(f"with the entropy terms: closed form {v_kept:.6f}, brute force {v_grid:.6f}")
 
@@ -121,8 +129,10 @@ print(f"with the entropy terms: closed form {v_kept:.6f}, brute force {v_grid:.6
 q_e, q_pi = np.array([3.0, -1.0, 1e6, -1e6]), np.array([2.0, -1.0, 1e6 - 1.0, -1e6])
 v = recipes.eqb_value(q_e, q_pi, alpha=1.0)
 print("V_EQB:", v)
-print("max(Q) <= V <= max(Q) + alpha log 2:",
-      bool(np.all((v >= np.maximum(q_e, q_pi)) & (v <= np.maximum(q_e, q_pi) + np.log(2)))))
+print(
+    "max(Q) <= V <= max(Q) + alpha log 2:",
+    bool(np.all((v >= np.maximum(q_e, q_pi)) & (v <= np.maximum(q_e, q_pi) + np.log(2)))),
+)
 
 # %% [markdown]
 # ## The main slider: how fast the policy can follow its critic
@@ -151,9 +161,15 @@ from toytree import ToyConfig
 SEEDS = course.sized(5, 2)
 METHODS = ["maxentirl", "erb", "erb+eqb"]
 base = ToyConfig(iterations=course.sized(300, 30))
-eta_slider = widgets.FloatLogSlider(value=1e-4, base=10, min=course.sized(-4, -4),
-                                    max=course.sized(-1, -2), step=course.sized(0.5, 1.0),
-                                    description="eta_pi", readout_format=".1e")
+eta_slider = widgets.FloatLogSlider(
+    value=1e-4,
+    base=10,
+    min=course.sized(-4, -4),
+    max=course.sized(-1, -2),
+    step=course.sized(0.5, 1.0),
+    description="eta_pi",
+    readout_format=".1e",
+)
 ETAS = course.log_slider_positions(eta_slider)
 
 
@@ -164,8 +180,9 @@ def eta_config(eta: float) -> ToyConfig:
 course.precompute(ETAS, lambda eta: course.method_curves(eta_config(eta), METHODS, SEEDS))
 eta_panel = course.SliderPanel(
     eta_slider,
-    lambda eta: course.comparison_drawing(eta_config(eta), METHODS, SEEDS,
-                                          f"b = 10, $\\eta_\\pi$ = {eta:.1e}"),
+    lambda eta: course.comparison_drawing(
+        eta_config(eta), METHODS, SEEDS, f"b = 10, $\\eta_\\pi$ = {eta:.1e}"
+    ),
 )
 eta_panel
 
@@ -182,14 +199,20 @@ for eta in ETAS:
     advantage[eta] = finals["erb+eqb"] - finals["erb"]
     behind[eta] = int((runs["erb+eqb"].mean(0) < runs["erb"].mean(0)).sum())
     maxent_gap[eta] = finals["erb"] - finals["maxentirl"]
-    print(f"eta_pi {eta:.1e}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items())
-          + f"   erb+eqb - erb = {advantage[eta]:+.2f}, erb+eqb below erb in {behind[eta]} of "
-          f"{runs['erb'].shape[1]} iterations")
+    print(
+        f"eta_pi {eta:.1e}: "
+        + "  ".join(f"{m} {v:.2f}" for m, v in finals.items())
+        + f"   erb+eqb - erb = {advantage[eta]:+.2f}, erb+eqb below erb in {behind[eta]} of "
+        f"{runs['erb'].shape[1]} iterations"
+    )
 largest, smallest = max(advantage, key=advantage.get), min(advantage, key=advantage.get)
-shrinks = all(advantage[a] >= advantage[b] for a, b in zip(ETAS, ETAS[1:]))
-print(f"\nEQB's final advantage is largest at eta_pi {largest:.1e} ({advantage[largest]:+.2f}) "
-      f"and smallest at {smallest:.1e} ({advantage[smallest]:+.2f}); it "
-      + ("shrinks steadily" if shrinks else "does not shrink steadily") + " as eta_pi grows.")
+shrinks = all(advantage[a] >= advantage[b] for a, b in zip(ETAS, ETAS[1:], strict=False))
+print(
+    f"\nEQB's final advantage is largest at eta_pi {largest:.1e} ({advantage[largest]:+.2f}) "
+    f"and smallest at {smallest:.1e} ({advantage[smallest]:+.2f}); it "
+    + ("shrinks steadily" if shrinks else "does not shrink steadily")
+    + " as eta_pi grows."
+)
 closest = min(maxent_gap, key=maxent_gap.get)
 print(f"MaxEntIRL ends closest to ERB at eta_pi {closest:.1e}: {maxent_gap[closest]:+.2f} behind.")
 
@@ -231,21 +254,32 @@ with open(course.repo_root() / "results" / "toytree" / "eqb_study.csv", newline=
     for row in csv.DictReader(f):
         key = (int(row["branching"]), float(row["policy_lr"]), row["variant"])
         study.setdefault(key, []).append(float(row["auc"]))
-STUDY_VARIANTS = ["maxentirl", "erb", "paper", "hard-max", "minus-log2", "sac-plus-bonus",
-                  "entropy-kept"]
+STUDY_VARIANTS = [
+    "maxentirl",
+    "erb",
+    "paper",
+    "hard-max",
+    "minus-log2",
+    "sac-plus-bonus",
+    "entropy-kept",
+]
 auc_of = {k: float(np.mean(v)) for k, v in study.items()}
 for b in (10, 15):
     for eta in (1e-4, 1e-3, 1e-2):
-        print(f"b = {b}, eta_pi {eta:.0e}: " + "  ".join(
-            f"{v} {auc_of[(b, eta, v)]:.3f}" for v in STUDY_VARIANTS))
+        print(
+            f"b = {b}, eta_pi {eta:.0e}: "
+            + "  ".join(f"{v} {auc_of[(b, eta, v)]:.3f}" for v in STUDY_VARIANTS)
+        )
 b, eta = 15, 1e-4
 gain = auc_of[(b, eta, "paper")] - auc_of[(b, eta, "erb")]
 from_action = auc_of[(b, eta, "hard-max")] - auc_of[(b, eta, "erb")]
 from_bonus = auc_of[(b, eta, "sac-plus-bonus")] - auc_of[(b, eta, "erb")]
-print(f"\nAt b = {b}, eta_pi = {eta:.0e} (area under the curve, share of the expert's): EQB gains "
-      f"{gain:+.3f} over ERB; a'_E without the bonus (hard max) gains {from_action:+.3f} "
-      f"({from_action / gain:.0%} of it), the bonus without a'_E {from_bonus:+.3f} "
-      f"({from_bonus / gain:.0%}).")
+print(
+    f"\nAt b = {b}, eta_pi = {eta:.0e} (area under the curve, share of the expert's): EQB gains "
+    f"{gain:+.3f} over ERB; a'_E without the bonus (hard max) gains {from_action:+.3f} "
+    f"({from_action / gain:.0%} of it), the bonus without a'_E {from_bonus:+.3f} "
+    f"({from_bonus / gain:.0%})."
+)
 
 # %% [markdown]
 # On the tree the expert's next action does most of the work at the slow policy, where EQB

@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -53,8 +54,10 @@ for _ in range(course.sized(2000, 200)):
         slips += info["executed_action"] != 0
         steps += 1
         done = terminated or truncated
-print(f"slipped on {slips / steps:.3f} of {steps} steps "
-      f"(expected {0.2 * (1 - 1 / shaky_tree.n_actions):.3f})")
+print(
+    f"slipped on {slips / steps:.3f} of {steps} steps "
+    f"(expected {0.2 * (1 - 1 / shaky_tree.n_actions):.3f})"
+)
 
 # %% [markdown]
 # Even a learner that always *chooses* left reaches the bottom of the path only if it does not
@@ -73,8 +76,13 @@ from IPython.display import HTML
 
 SEEDS = course.sized(5, 2)
 METHODS = ["bc", "maxentirl", "erb", "erb+eqb"]
-base = ToyConfig(shaky=0.2, parent_action=True, policy_lr=1e-2,
-                 iterations=course.sized(300, 30), eval_episodes=course.sized(100, 20))
+base = ToyConfig(
+    shaky=0.2,
+    parent_action=True,
+    policy_lr=1e-2,
+    iterations=course.sized(300, 30),
+    eval_episodes=course.sized(100, 20),
+)
 fig, table = course.comparison_drawing(base, METHODS, SEEDS, "shaky hands 0.2, b = 10")
 course.show(fig)
 
@@ -120,9 +128,11 @@ for method in METHODS:
     climb = snapshot.policy(off_path)[:, shaky_tree.branching]
     left = snapshot.policy(shaky_tree.first_node[: base.depth])[:, 0]
     q_left, q_up = snapshot.values("q", [last])[0, [0, shaky_tree.branching]]
-    print(f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}\n"
-          f"{'':10s} P(left | on the path)        {np.round(left, 2)}\n"
-          f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}")
+    print(
+        f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}\n"
+        f"{'':10s} P(left | on the path)        {np.round(left, 2)}\n"
+        f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}"
+    )
 
 # %% [markdown]
 # ## The slider: how shaky
@@ -145,8 +155,9 @@ def shaky_config(shaky: float) -> ToyConfig:
 course.precompute(SHAKY, lambda p: course.method_curves(shaky_config(p), METHODS, SEEDS))
 shaky_panel = course.SliderPanel(
     widgets.SelectionSlider(options=SHAKY, value=0.2, description="shaky"),
-    lambda p: course.comparison_drawing(shaky_config(p), METHODS, SEEDS,
-                                        f"shaky hands {p:.1f}, b = 10"),
+    lambda p: course.comparison_drawing(
+        shaky_config(p), METHODS, SEEDS, f"shaky hands {p:.1f}, b = 10"
+    ),
 )
 shaky_panel
 

@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -38,8 +39,10 @@ from toytree import TreeMDP
 
 for b in (2, 3, 5, 10, 15):
     tree = TreeMDP(branching=b, depth=6)
-    print(f"b = {b:2d}: {tree.n_internal:>9,d} inner nodes, "
-          f"a random walk completes the path once in {b ** 6:>10,d} episodes")
+    print(
+        f"b = {b:2d}: {tree.n_internal:>9,d} inner nodes, "
+        f"a random walk completes the path once in {b**6:>10,d} episodes"
+    )
 
 # %% [markdown]
 # ## The slider: branching factor
@@ -67,8 +70,9 @@ def branching_config(b: int) -> ToyConfig:
 course.precompute(BRANCHINGS, lambda b: course.method_curves(branching_config(b), METHODS, SEEDS))
 branching_panel = course.SliderPanel(
     widgets.SelectionSlider(options=BRANCHINGS, value=BRANCHINGS[-1], description="branching"),
-    lambda b: course.comparison_drawing(branching_config(b), METHODS, SEEDS,
-                                        f"b = {b}, $\\eta_\\pi = 10^{{-3}}$"),
+    lambda b: course.comparison_drawing(
+        branching_config(b), METHODS, SEEDS, f"b = {b}, $\\eta_\\pi = 10^{{-3}}$"
+    ),
 )
 branching_panel
 
@@ -86,14 +90,20 @@ for b in BRANCHINGS:
     final = {m: c[:, -1].mean() for m, c in runs.items()}
     area = {m: c.mean() for m, c in runs.items()}
     gains[b] = {m: final[m] - final["maxentirl"] for m in ("erb", "erb+eqb")}
-    print(f"b = {b:2d}: final return " + "  ".join(f"{m} {v:.2f}" for m, v in final.items())
-          + " | mean over iterations " + "  ".join(f"{m} {v:.2f}" for m, v in area.items()))
+    print(
+        f"b = {b:2d}: final return "
+        + "  ".join(f"{m} {v:.2f}" for m, v in final.items())
+        + " | mean over iterations "
+        + "  ".join(f"{m} {v:.2f}" for m, v in area.items())
+    )
 for method in ("erb", "erb+eqb"):
     by_b = [gains[b][method] for b in BRANCHINGS]
     grows = bool(np.all(np.diff(by_b) >= 0))
-    print(f"{method}: gain in final return over maxentirl by b "
-          + ", ".join(f"{g:+.2f}" for g in by_b)
-          + (" -> grows with b" if grows else " -> does not grow steadily with b"))
+    print(
+        f"{method}: gain in final return over maxentirl by b "
+        + ", ".join(f"{g:+.2f}" for g in by_b)
+        + (" -> grows with b" if grows else " -> does not grow steadily with b")
+    )
 
 # %%
 branching_panel.slider.value = BRANCHINGS[0]

@@ -2,10 +2,11 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,-jupytext.text_representation.format_version
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -42,8 +43,10 @@ import mujoco_exp.irl
 import mujoco_exp.sac
 from toytree import recipes
 
-print("mujoco_exp's critic target is toytree's:",
-      mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target)
+print(
+    "mujoco_exp's critic target is toytree's:",
+    mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target,
+)
 print("mujoco_exp's ERB batches are toytree's: ", mujoco_exp.irl.erb_batch is recipes.erb_batch)
 q_expert, q_policy = torch.tensor([3.0, -1.0]), torch.tensor([2.0, -1.0])
 print("V_EQB on torch tensors:", recipes.eqb_value(q_expert, q_policy, alpha=1.0))
@@ -64,10 +67,12 @@ experts = {}
 for meta_path in sorted((ROOT / "experts").glob("*/demos.json")):
     meta = json.loads(meta_path.read_text())
     experts[meta["env"]] = meta_path.with_suffix(".npz")
-    print(f"{meta['env']:28s} deterministic return {meta['expert_det_return_mean']:9.1f}, "
-          f"stochastic {meta['expert_stoch_return_mean']:9.1f}, "
-          f"{meta['episodes']} demonstration episodes, "
-          f"trained {meta['expert_training_steps']:,d} steps")
+    print(
+        f"{meta['env']:28s} deterministic return {meta['expert_det_return_mean']:9.1f}, "
+        f"stochastic {meta['expert_stoch_return_mean']:9.1f}, "
+        f"{meta['episodes']} demonstration episodes, "
+        f"trained {meta['expert_training_steps']:,d} steps"
+    )
 if not experts:
     print("No expert is shipped yet (experts/*/demos.npz): the live run below is skipped.")
 
@@ -92,19 +97,26 @@ from IPython.display import Image, display
 from mujoco_exp.report import report
 
 shipped = ROOT / "results" / "mujoco"
-studies = [readme.parent for readme in sorted(shipped.glob("*/README.md"))
-           if any(readme.parent.glob("**/metrics.csv"))]
+studies = [
+    readme.parent
+    for readme in sorted(shipped.glob("*/README.md"))
+    if any(readme.parent.glob("**/metrics.csv"))
+]
 for study in studies:  # one report per study: each folder is one experiment
-    print(f"\n## results/mujoco/{study.name}: "
-          f"{(study / 'README.md').read_text().splitlines()[0].lstrip('# ')}\n")
+    print(
+        f"\n## results/mujoco/{study.name}: "
+        f"{(study / 'README.md').read_text().splitlines()[0].lstrip('# ')}\n"
+    )
     report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
     with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
         print(report([str(study)], str(report_dir)))
     for figure in sorted(report_dir.glob("*.png")):
         display(Image(filename=str(figure)))
 if not studies:
-    print("No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
-          "`python -m mujoco_exp sweep`.")
+    print(
+        "No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
+        "`python -m mujoco_exp sweep`."
+    )
 
 # %% [markdown]
 # ## After EQB reaches the expert: the stability study
@@ -142,23 +154,34 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
         firsts = [first_reach(c, level) for c in g.det]
         stays = [stays_fraction(c, level) for c in g.det]
         slopes = [loss_slope(loss) for loss in g.metrics["loss_q"]]
-        stability[g.method] = {"seeds": len(g.seeds), "iterations": g.det.shape[1],
-                               "first": firsts, "stays": stays, "slopes": slopes}
+        stability[g.method] = {
+            "seeds": len(g.seeds),
+            "iterations": g.det.shape[1],
+            "first": firsts,
+            "stays": stays,
+            "slopes": slopes,
+        }
         n_iter = g.det.shape[1]
-        print(f"{g.method:48s} {len(g.seeds)} seed{'s' if len(g.seeds) > 1 else ''} x "
-              f"{n_iter} it.: first at 90% " + ", ".join(
-                  f"> {n_iter}" if np.isnan(f) else f"{f:.0f}" for f in firsts)
-              + "; stays " + ", ".join("-" if np.isnan(v) else f"{v:.0%}" for v in stays)
-              + "; critic-loss slope " + ", ".join(f"{v:+.2f}" for v in slopes))
+        print(
+            f"{g.method:48s} {len(g.seeds)} seed{'s' if len(g.seeds) > 1 else ''} x "
+            f"{n_iter} it.: first at 90% "
+            + ", ".join(f"> {n_iter}" if np.isnan(f) else f"{f:.0f}" for f in firsts)
+            + "; stays "
+            + ", ".join("-" if np.isnan(v) else f"{v:.0%}" for v in stays)
+            + "; critic-loss slope "
+            + ", ".join(f"{v:+.2f}" for v in slopes)
+        )
     reached = {m: v for m, v in stability.items() if not np.isnan(v["first"]).any()}
     never = sorted(m for m, v in stability.items() if np.isnan(v["first"]).all())
     print(f"\nEvery seed reached 90% with: {', '.join(sorted(reached)) or 'none'}.")
     print(f"No seed reached 90% with: {', '.join(never) or 'none'}.")
     if reached:
         steadiest = max(reached, key=lambda m: np.mean(reached[m]["stays"]))
-        print(f"Of those, the steadiest is {steadiest}: it stays at 90% in "
-              f"{np.mean(reached[steadiest]['stays']):.0%} of the iterations after it gets there "
-              "(mean over seeds).")
+        print(
+            f"Of those, the steadiest is {steadiest}: it stays at 90% in "
+            f"{np.mean(reached[steadiest]['stays']):.0%} of the iterations after it gets there "
+            "(mean over seeds)."
+        )
 else:
     print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")
 
@@ -189,17 +212,26 @@ live_rows = {}
 if LIVE_ENV in experts:
     for bootstrap in ("none", "erb+eqb"):
         config = IRLConfig(
-            env=LIVE_ENV, demos=str(experts[LIVE_ENV]), bootstrap=bootstrap, seed=0,
-            iterations=LIVE_ITERATIONS, sac_steps=LIVE_SAC_STEPS,
-            random_steps=course.sized(1000, 100), learner_episodes=course.sized(2, 1),
-            horizon=course.sized(1000, 100), eval_episodes=course.sized(2, 1), device="cpu",
+            env=LIVE_ENV,
+            demos=str(experts[LIVE_ENV]),
+            bootstrap=bootstrap,
+            seed=0,
+            iterations=LIVE_ITERATIONS,
+            sac_steps=LIVE_SAC_STEPS,
+            random_steps=course.sized(1000, 100),
+            learner_episodes=course.sized(2, 1),
+            horizon=course.sized(1000, 100),
+            eval_episodes=course.sized(2, 1),
+            device="cpu",
             out=str(live_dir / bootstrap),
         )
         live_rows[bootstrap] = run_irl(config, progress=True).rows()
     for bootstrap, rows in live_rows.items():
         for row in rows:
-            print(f"{bootstrap:8s} iteration {row['iteration']}: env steps {row['env_steps']}, "
-                  f"deterministic return {float(row['det_return_mean']):8.1f}")
+            print(
+                f"{bootstrap:8s} iteration {row['iteration']}: env steps {row['env_steps']}, "
+                f"deterministic return {float(row['det_return_mean']):8.1f}"
+            )
 else:
     print(f"No {LIVE_ENV} expert is shipped (experts/{LIVE_ENV}/demos.npz): live run skipped.")
 

@@ -26,13 +26,32 @@ from toytree.errors import ConfigError, UserError
 
 ENV = "InvertedPendulum-v5"  # action space [-3, 3], 4 observations
 ROOT = Path(__file__).resolve().parents[1]
-TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--random-steps",
-        "20", "--batch-size", "16", "--hidden", "16", "--learner-episodes", "1", "--horizon",
-        "10", "--eval-episodes", "1"]
+TINY = [
+    "--expert-episodes",
+    "1",
+    "--iterations",
+    "1",
+    "--sac-steps",
+    "40",
+    "--random-steps",
+    "20",
+    "--batch-size",
+    "16",
+    "--hidden",
+    "16",
+    "--learner-episodes",
+    "1",
+    "--horizon",
+    "10",
+    "--eval-episodes",
+    "1",
+]
 # Replaces the per-row diagnostics' mean Q by 1e12: a critic diverging without a NaN.
-DIVERGING = ("import sys, mujoco_exp.irl as irl; means = irl.row_means; "
-             "irl.row_means = lambda sums: {**means(sums), 'learner_q': 1e12}; "
-             "from mujoco_exp.cli import main; sys.exit(main(sys.argv[1:]))")
+DIVERGING = (
+    "import sys, mujoco_exp.irl as irl; means = irl.row_means; "
+    "irl.row_means = lambda sums: {**means(sums), 'learner_q': 1e12}; "
+    "from mujoco_exp.cli import main; sys.exit(main(sys.argv[1:]))"
+)
 
 
 @pytest.fixture(scope="module")
@@ -103,12 +122,18 @@ def cases(folder: Path) -> list[tuple[list[str], str]]:
         (irl(demos, ""), "--out is required"),
         (irl(bad_demos(folder, "nan", nan_obs), new), "obs row 3 holds NaN or inf"),
         (irl(bad_demos(folder, "inf", inf_next_obs), new), "next_obs row 5 holds NaN or inf"),
-        (irl(bad_demos(folder, "short", short_actions), new),
-         f"obs has {n} rows but actions {n - 1}"),
-        (irl(bad_demos(folder, "order", episodes_swapped), new),
-         "episode ids must run 0, 1, 2, ... one episode after another; row 0 has episode 1"),
-        (irl(bad_demos(folder, "5x", actions_5x), new),
-         f"actions row 7 is outside {ENV}'s action space: 15 in dimension 0, bounds [-3, 3]"),
+        (
+            irl(bad_demos(folder, "short", short_actions), new),
+            f"obs has {n} rows but actions {n - 1}",
+        ),
+        (
+            irl(bad_demos(folder, "order", episodes_swapped), new),
+            "episode ids must run 0, 1, 2, ... one episode after another; row 0 has episode 1",
+        ),
+        (
+            irl(bad_demos(folder, "5x", actions_5x), new),
+            f"actions row 7 is outside {ENV}'s action space: 15 in dimension 0, bounds [-3, 3]",
+        ),
         (irl(folder / "missing.npz", new), "missing.npz not found"),
         (irl(folder / "corrupt.npz", new), "corrupt.npz are corrupt"),
         (irl(demos, new, "--env", "Hopper-v5"), "dims 4/1, but Hopper-v5 has 11/3"),
@@ -116,27 +141,62 @@ def cases(folder: Path) -> list[tuple[list[str], str]]:
         (irl(demos, new, "--reward-lr", "inf"), "argument --reward-lr: must be a finite number"),
         (irl(demos, new, "--horizon", "0"), "--horizon must be positive, got 0"),
         (irl(demos, new, "--horizon", "5000"), f"--horizon 5000 exceeds {ENV}'s limit 1000"),
-        (irl(demos, new, "--auto-alpha", "--no-auto-alpha", "--gamma", "1"),
-         "--gamma must be in [0, 1), got 1.0"),
+        (
+            irl(demos, new, "--auto-alpha", "--no-auto-alpha", "--gamma", "1"),
+            "--gamma must be in [0, 1), got 1.0",
+        ),
         (["sweep", "--seeds", "a,b"], "argument --seeds: expected comma-separated integers"),
         (["sweep", "--jobs", "-1"], "--jobs must be >= 0, got -1"),
-        (["sweep", "--backend", "ray", "--address", "127.0.0.1:1", "--envs", ENV, "--demos",
-          str(demos), "--out", str(new)], "no Ray cluster answers at 127.0.0.1:1"),
-        (["demos", "--expert", str(folder / "expert" / "actor.pt"), "--out",
-          "/proc/nope/demos.npz"], "cannot write demos to /proc/nope"),
-        (["report", str(folder / "run"), "--out", "/proc/nope"],
-         "cannot write the report to /proc/nope"),
-        (["report", str(folder / "run"), "--expert-return", "nan"],
-         "argument --expert-return: must be a finite number"),
-        (["train-expert", "--env", ENV, "--out", str(folder / "a-file")],
-         "is a file, not a folder"),
+        (
+            [
+                "sweep",
+                "--backend",
+                "ray",
+                "--address",
+                "127.0.0.1:1",
+                "--envs",
+                ENV,
+                "--demos",
+                str(demos),
+                "--out",
+                str(new),
+            ],
+            "no Ray cluster answers at 127.0.0.1:1",
+        ),
+        (
+            [
+                "demos",
+                "--expert",
+                str(folder / "expert" / "actor.pt"),
+                "--out",
+                "/proc/nope/demos.npz",
+            ],
+            "cannot write demos to /proc/nope",
+        ),
+        (
+            ["report", str(folder / "run"), "--out", "/proc/nope"],
+            "cannot write the report to /proc/nope",
+        ),
+        (
+            ["report", str(folder / "run"), "--expert-return", "nan"],
+            "argument --expert-return: must be a finite number",
+        ),
+        (
+            ["train-expert", "--env", ENV, "--out", str(folder / "a-file")],
+            "is a file, not a folder",
+        ),
     ]
 
 
 def run(argv: list[str], *prefix: str) -> tuple[subprocess.CompletedProcess, float]:
     start = time.time()
-    done = subprocess.run([sys.executable, *(prefix or ("-m", "mujoco_exp")), *argv], cwd=ROOT,
-                          capture_output=True, text=True, timeout=180)
+    done = subprocess.run(
+        [sys.executable, *(prefix or ("-m", "mujoco_exp")), *argv],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
     return done, time.time() - start
 
 
@@ -179,8 +239,9 @@ def test_critic_divergence_without_nan_stops_and_keeps_the_last_checkpoint(folde
     shutil.copytree(folder / "run", run_dir)
     before = snapshot(run_dir)
     done, _ = run(irl(folder / "demos.npz", run_dir, "--iterations", "2"), "-c", DIVERGING)
-    assert_one_error_line(done, "the critic diverged in iteration 2: mean |Q| = 1e+12 exceeds "
-                                "10x its bound")
+    assert_one_error_line(
+        done, "the critic diverged in iteration 2: mean |Q| = 1e+12 exceeds 10x its bound"
+    )
     assert snapshot(run_dir)["checkpoint.pt"] == before["checkpoint.pt"]
     assert snapshot(run_dir)["metrics.csv"] == before["metrics.csv"]  # iteration 1 only
 
@@ -196,8 +257,9 @@ def test_q_bound_never_stops_a_normal_run():
     check_q_bound(normal, bound, "here")
     check_q_bound({"expert_q": float("nan"), "learner_q": 1e3}, bound, "here")  # no ERB rows
     with pytest.raises(UserError, match="diverged here"):
-        check_q_bound({"expert_q": float("nan"), "learner_q": -1.1 * Q_MARGIN * bound},
-                      bound, "here")
+        check_q_bound(
+            {"expert_q": float("nan"), "learner_q": -1.1 * Q_MARGIN * bound}, bound, "here"
+        )
 
 
 def test_python_api_raises_the_same_errors(folder):

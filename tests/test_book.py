@@ -63,10 +63,24 @@ def test_no_control_characters_in_any_source():
     a MathJax error or nothing at all; no source of the course or the code may hold one."""
     root = Path(__file__).resolve().parents[1]
     bad = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
-    sources = [p for pattern in ("notebooks/*.py", "notebooks/*.ipynb", "book/*.md", "*.md",
-                                 "toytree/*.py", "mujoco_exp/*.py", "results/**/README.md")
-               for p in root.glob(pattern)]
+    sources = [
+        p
+        for pattern in (
+            "notebooks/*.py",
+            "notebooks/*.ipynb",
+            "book/*.md",
+            "*.md",
+            "toytree/*.py",
+            "mujoco_exp/*.py",
+            "results/**/README.md",
+        )
+        for p in root.glob(pattern)
+    ]
     assert len(sources) > 20
-    offenders = [f"{p.relative_to(root)}:{n}" for p in sources
-                 for n, line in enumerate(p.read_text().splitlines(), 1) if bad.search(line)]
+    offenders = [
+        f"{p.relative_to(root)}:{n}"
+        for p in sources
+        for n, line in enumerate(p.read_text().splitlines(), 1)
+        if bad.search(line)
+    ]
     assert offenders == []

@@ -61,23 +61,41 @@ def parse(cls: type, *argv: str):
 
 def test_types_defaults_and_both_boolean_forms():
     assert parse(Documented) == Documented()
-    got = parse(Documented, "--rate", "0.5", "--limit", "3", "--sizes", "4", "5", "6",
-                "--pair", "-1", "2", "--flag", "--mode", "b")
+    got = parse(
+        Documented,
+        "--rate",
+        "0.5",
+        "--limit",
+        "3",
+        "--sizes",
+        "4",
+        "5",
+        "6",
+        "--pair",
+        "-1",
+        "2",
+        "--flag",
+        "--mode",
+        "b",
+    )
     assert got == Documented(0.5, 3, (4, 5, 6), (-1.0, 2.0), True, "b")
     assert parse(Documented, "--flag", "--no-flag").flag is False
     assert parse(Documented, "--limit", "none").limit is None
     assert parse(WithHelp, "--no-on", "--name", "y") == WithHelp(name="y", on=False)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--rate", "nan"], "argument --rate: must be a finite number, got 'nan'"),
-    (["--rate=-inf"], "argument --rate: must be a finite number, got '-inf'"),
-    (["--rate", "fast"], "argument --rate: invalid float value: 'fast'"),
-    (["--limit", "2.5"], "argument --limit: invalid int value: '2.5'"),
-    (["--mode", "c"], "argument --mode: invalid choice: 'c'"),
-    (["--pair", "1"], "argument --pair: expected 2 arguments"),
-    (["--rate", "-1"], "rate must be >= 0, got -1.0"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--rate", "nan"], "argument --rate: must be a finite number, got 'nan'"),
+        (["--rate=-inf"], "argument --rate: must be a finite number, got '-inf'"),
+        (["--rate", "fast"], "argument --rate: invalid float value: 'fast'"),
+        (["--limit", "2.5"], "argument --limit: invalid int value: '2.5'"),
+        (["--mode", "c"], "argument --mode: invalid choice: 'c'"),
+        (["--pair", "1"], "argument --pair: expected 2 arguments"),
+        (["--rate", "-1"], "rate must be >= 0, got -1.0"),
+    ],
+)
 def test_bad_values_are_user_errors(argv, message):
     with pytest.raises(UserError) as error:
         parse(Documented, *argv)
@@ -86,9 +104,13 @@ def test_bad_values_are_user_errors(argv, message):
 
 def test_help_from_either_documentation_style():
     assert field_help(Documented) == {
-        "rate": "Step size of Eq. 12", "limit": "(open) A cap; None means none.",
-        "sizes": "Sizes to try.", "pair": "Low and high.", "flag": "Switch it on.",
-        "mode": "Which mode."}
+        "rate": "Step size of Eq. 12",
+        "limit": "(open) A cap; None means none.",
+        "sizes": "Sizes to try.",
+        "pair": "Low and high.",
+        "flag": "Switch it on.",
+        "mode": "Which mode.",
+    }
     assert field_help(WithHelp) == {"name": "the name", "on": "on or off"}
     parser = Parser(prog="test")
     add_config_options(parser, Documented)

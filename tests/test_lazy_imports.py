@@ -8,10 +8,13 @@ HEAVY = ("toytree.learner", "toytree.runs", "toytree.experiments", "toytree.conf
 
 
 def loaded_after(statement: str) -> set[str]:
-    code = (f"{statement}; import sys; "
-            "print(' '.join(m for m in sys.modules if m.startswith('toytree')))")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=True, timeout=60)
+    code = (
+        f"{statement}; import sys; "
+        "print(' '.join(m for m in sys.modules if m.startswith('toytree')))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
+    )
     return set(done.stdout.split())
 
 

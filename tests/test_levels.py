@@ -11,8 +11,9 @@ def test_first_iteration_at_or_above_and_never_is_nan():
     curves = np.array([[0.0, 1.0, 5.0, 9.0], [0.0, 9.0, 1.0, 9.0], [0.0, 1.0, 2.0, 3.0]])
     first = first_at_or_above(curves, 5.0)
     assert np.array_equal(first, [2.0, 1.0, np.nan], equal_nan=True)
-    assert np.array_equal(first_at_or_above(curves, 5.0, start=1), [3.0, 2.0, np.nan],
-                          equal_nan=True)
+    assert np.array_equal(
+        first_at_or_above(curves, 5.0, start=1), [3.0, 2.0, np.nan], equal_nan=True
+    )
     assert float(first_at_or_above(curves[0], 9.0)) == 3.0  # one curve: a number
     assert np.isnan(first_at_or_above(curves[2], 9.0))
 

@@ -17,9 +17,26 @@ from mujoco_exp.report import load_groups, report
 from toytree.errors import UserError
 
 ENV = "InvertedPendulum-v5"
-TINY = ["--expert-episodes", "1", "--iterations", "1", "--sac-steps", "40", "--random-steps",
-        "20", "--batch-size", "16", "--hidden", "16", "--learner-episodes", "1", "--horizon",
-        "10", "--eval-episodes", "1"]
+TINY = [
+    "--expert-episodes",
+    "1",
+    "--iterations",
+    "1",
+    "--sac-steps",
+    "40",
+    "--random-steps",
+    "20",
+    "--batch-size",
+    "16",
+    "--hidden",
+    "16",
+    "--learner-episodes",
+    "1",
+    "--horizon",
+    "10",
+    "--eval-episodes",
+    "1",
+]
 
 
 @pytest.fixture(scope="module")
@@ -55,12 +72,16 @@ def test_bad_knobs_and_files(demos, tmp_path, capsys):
     fails_with(capsys, irl_args(tmp_path / "partial.npz", out), "lack the field")
     fails_with(capsys, irl_args(demos, out, "--env", "Hopper-v5"), "dims 4/1, but Hopper-v5")
     fails_with(capsys, irl_args(demos, out, "--expert-episodes", "9"), "9 requested")
-    fails_with(capsys, ["demos", "--expert", str(tmp_path / "none.pt"), "--out",
-                        str(tmp_path / "d.npz")], "not found")
+    fails_with(
+        capsys,
+        ["demos", "--expert", str(tmp_path / "none.pt"), "--out", str(tmp_path / "d.npz")],
+        "not found",
+    )
     fails_with(capsys, ["report", str(tmp_path / "nothing")], "does not exist")
     fails_with(capsys, ["report", str(tmp_path), "--iterations", "0"], "must be positive")
-    fails_with(capsys, ["sweep", "--methods", "maxentirl:bogus", "--demos", str(demos)],
-               "bad method")
+    fails_with(
+        capsys, ["sweep", "--methods", "maxentirl:bogus", "--demos", str(demos)], "bad method"
+    )
     fails_with(capsys, irl_args(demos, out, "--objective", "bogus"), "invalid choice: 'bogus'")
     fails_with(capsys, ["train-expert", "--steps", "x"], "invalid int value: 'x'")
 
@@ -86,21 +107,46 @@ def test_nan_stops_and_keeps_last_good_checkpoint(demos, tmp_path, capsys, monke
 
 
 def test_cli_process_exit_code():
-    proc = subprocess.run([sys.executable, "-m", "mujoco_exp", "train-expert", "--env",
-                           "NoSuchEnv-v0", "--out", "/tmp/never-written"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mujoco_exp",
+            "train-expert",
+            "--env",
+            "NoSuchEnv-v0",
+            "--out",
+            "/tmp/never-written",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip().startswith("mujoco_exp: error: unknown env id 'NoSuchEnv-v0'")
     assert "Traceback" not in proc.stderr
 
 
-def synthetic_run(root: Path, bootstrap: str, seed: int, det: list[float],
-                  loss_q: list[float] | None = None, **options) -> None:
+def synthetic_run(
+    root: Path,
+    bootstrap: str,
+    seed: int,
+    det: list[float],
+    loss_q: list[float] | None = None,
+    **options,
+) -> None:
     run = root / f"{bootstrap}{''.join(map(str, options.values()))}_s{seed}"
     run.mkdir(parents=True)
-    config = {"kind": "irl", "env": "Toy-v0", "objective": "maxentirl", "bootstrap": bootstrap,
-              "expert_fraction": 0.5, "seed": seed, "demos": "none.npz", "reward_net": "firl",
-              **options}
+    config = {
+        "kind": "irl",
+        "env": "Toy-v0",
+        "objective": "maxentirl",
+        "bootstrap": bootstrap,
+        "expert_fraction": 0.5,
+        "seed": seed,
+        "demos": "none.npz",
+        "reward_net": "firl",
+        **options,
+    }
     (run / "config.json").write_text(json.dumps(config))
     with open(run / "metrics.csv", "w", newline="") as f:
         w = csv.writer(f)
@@ -133,8 +179,10 @@ def test_report_iterations_to_levels(tmp_path):
     assert (tmp_path / "out" / "Toy-v0.png").exists()
     # a common budget of 4 iterations: none's mean (max 40) never reaches 50% -> "> 4"
     short = report([str(tmp_path)], str(tmp_path / "out4"), expert_override=100.0, iterations=4)
-    assert "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | [5, 5] (censored) | - |" in (
-        short.split("### ")[1])
+    assert (
+        "| maxentirl/none | 3 | > 4 | > 4, > 4, > 4 | [5, 5] (censored) | - |"
+        in (short.split("### ")[1])
+    )
     assert "| maxentirl/none | 3 | 4 | 25 (25%) | 20, 25, 30 |" in short.split("### ")[4]
 
 
@@ -142,19 +190,23 @@ def test_report_stability_table_and_variant_names(tmp_path):
     # reaches 90 at iteration 2, then 2 of the remaining 4 iterations at or above it
     synthetic_run(tmp_path, "erb+eqb", 0, [50, 95, 40, 91, 20], [1, 2, 3, 4, 5])
     synthetic_run(tmp_path, "erb+eqb", 1, [95, 95, 95, 95, 95], [1, 1, 1, 1, 1])
-    synthetic_run(tmp_path, "erb+eqb", 0, [10] * 5, [2, 4, 6, 8, 10], eqb_value="hard-max",
-                  alpha_expert=0.2)
+    synthetic_run(
+        tmp_path, "erb+eqb", 0, [10] * 5, [2, 4, 6, 8, 10], eqb_value="hard-max", alpha_expert=0.2
+    )
     synthetic_run(tmp_path, "erb", 0, [10] * 5, reward_net="mlp", freeze_reward=True)
     groups = load_groups([str(tmp_path)], expert_override=100.0)
     assert [g.method for g in groups] == [
-        "maxentirl/erb [frozen r, r(s) mlp]", "maxentirl/erb+eqb",
-        "maxentirl/erb+eqb [hard-max, alpha_E=0.2]"]
+        "maxentirl/erb [frozen r, r(s) mlp]",
+        "maxentirl/erb+eqb",
+        "maxentirl/erb+eqb [hard-max, alpha_E=0.2]",
+    ]
     text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
     stability = text.split("### ")[6]
     # seed 0: from iteration 2 on, 95, 40, 91, 20: 2 of 4 at >= 90; its loss grows by 1 each
     assert "| maxentirl/erb+eqb | 2 | 5 | 2, 1 | 50%, 100% | +1.000, +0.000 | 5, 1 |" in stability
     assert "| maxentirl/erb+eqb [hard-max, alpha_E=0.2] | 1 | 5 | > 5 | - | +2.000 | 10 |" in (
-        stability)
+        stability
+    )
     assert "| maxentirl/erb [frozen r, r(s) mlp] | 1 | 5 | > 5 | - | +nan | nan |" in stability
     assert (tmp_path / "out" / "Toy-v0.png").exists()
 
@@ -186,7 +238,8 @@ def test_irl_run_copies_the_demos_metadata(demos, tmp_path):
     out = tmp_path / "run"
     main(irl_args(demos, out))
     assert json.loads((out / "demos.json").read_text()) == json.loads(
-        Path(demos).with_suffix(".json").read_text())
+        Path(demos).with_suffix(".json").read_text()
+    )
 
 
 def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
@@ -199,7 +252,9 @@ def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
     (tmp_path / "Toy-v0.npz").write_bytes(b"")
     tasks = demo_tasks(config)
     assert [(t.bootstrap, t.iterations, t.eval_episodes) for t in tasks] == [
-        ("none", 6, 5), ("erb+eqb", 6, 5)]
+        ("none", 6, 5),
+        ("erb+eqb", 6, 5),
+    ]
     png, status = redraw(tasks, tmp_path, 3.0)
     assert status.endswith("first iteration running") and not png.exists()
     for task, det in zip(tasks, ([10.0, 20.0], [10.0, 90.0]), strict=True):
@@ -217,8 +272,9 @@ def test_demo_refuses_a_finished_out_and_fresh_starts_it_again(tmp_path, capsys)
     from mujoco_exp.demo import demo_tasks, run_demo
 
     (tmp_path / "Toy-v0.npz").write_bytes(b"")
-    config = DemoConfig(env="Toy-v0", demos=str(tmp_path / "{env}.npz"), out=str(tmp_path),
-                        iterations=2)
+    config = DemoConfig(
+        env="Toy-v0", demos=str(tmp_path / "{env}.npz"), out=str(tmp_path), iterations=2
+    )
     for task in demo_tasks(config):
         run = Path(task.out)
         synthetic_run(run.parent, task.bootstrap, 0, [10.0, 20.0])

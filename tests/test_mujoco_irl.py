@@ -32,9 +32,22 @@ def demos(tmp_path_factory):
 
 
 def tiny(demos: str, out: Path, **kw) -> IRLConfig:
-    base = dict(env=ENV, demos=demos, expert_episodes=2, iterations=1, sac_steps=120,
-                random_steps=60, batch_size=32, hidden=32, learner_episodes=2, horizon=30,
-                eval_episodes=1, disc_steps=3, disc_batch=16, out=str(out))
+    base = dict(
+        env=ENV,
+        demos=demos,
+        expert_episodes=2,
+        iterations=1,
+        sac_steps=120,
+        random_steps=60,
+        batch_size=32,
+        hidden=32,
+        learner_episodes=2,
+        horizon=30,
+        eval_episodes=1,
+        disc_steps=3,
+        disc_batch=16,
+        out=str(out),
+    )
     return IRLConfig(**{**base, **kw})
 
 
@@ -46,8 +59,9 @@ def rows(run_dir) -> list[dict]:
 @pytest.mark.parametrize("objective", OBJECTIVES)
 @pytest.mark.parametrize("bootstrap", ["none", "erb", "erb+eqb"])
 def test_end_to_end(demos, tmp_path, objective, bootstrap):
-    run = run_irl(tiny(demos, tmp_path / "run", objective=objective, bootstrap=bootstrap),
-                  progress=False)
+    run = run_irl(
+        tiny(demos, tmp_path / "run", objective=objective, bootstrap=bootstrap), progress=False
+    )
     (row,) = rows(run.path)
     assert int(row["env_steps"]) == 120
     assert np.isfinite(float(row["det_return_mean"])) and float(row["det_return_mean"]) >= 1
@@ -59,8 +73,9 @@ def test_end_to_end(demos, tmp_path, objective, bootstrap):
 
 @pytest.mark.parametrize("fraction", [0.0, 0.25, 0.5, 1.0])
 def test_erb_batch_has_exact_expert_fraction_and_relabelled_rewards(demos, tmp_path, fraction):
-    irl = IRLRun(tiny(demos, tmp_path, bootstrap="erb+eqb", expert_fraction=fraction,
-                      batch_size=100))
+    irl = IRLRun(
+        tiny(demos, tmp_path, bootstrap="erb+eqb", expert_fraction=fraction, batch_size=100)
+    )
     irl.learner.run(80, irl.learner.uniform_batch)  # random steps only: fills the buffer
     with torch.no_grad():
         irl.reward.net[-1].bias.fill_(0.37)  # a reward unlike the stored true ones
@@ -83,16 +98,19 @@ def test_demos_schema(demos, monkeypatch, tmp_path):
         d = {k: f[k] for k in f.files}
     assert set(d) == set(FIELDS)
     same_episode = d["episode"][1:] == d["episode"][:-1]
-    np.testing.assert_array_equal(d["next_actions"][:-1][same_episode],
-                                  d["actions"][1:][same_episode])
+    np.testing.assert_array_equal(
+        d["next_actions"][:-1][same_episode], d["actions"][1:][same_episode]
+    )
     np.testing.assert_array_equal(d["next_obs"][:-1][same_episode], d["obs"][1:][same_episode])
     np.testing.assert_array_equal(d["has_next_action"], ~d["terminated"])
     # With a 5-step time limit episodes truncate: the expert's action at s' is recorded.
-    monkeypatch.setattr(mujoco_exp.demos, "make_env",
-                        lambda env_id: gym.make(env_id, max_episode_steps=5))
+    monkeypatch.setattr(
+        mujoco_exp.demos, "make_env", lambda env_id: gym.make(env_id, max_episode_steps=5)
+    )
     actor_path = str(Path(demos).parent / "expert" / "actor.pt")
-    record_demos(DemosConfig(expert=actor_path, episodes=3, eval_episodes=1,
-                             out=str(tmp_path / "t.npz")))
+    record_demos(
+        DemosConfig(expert=actor_path, episodes=3, eval_episodes=1, out=str(tmp_path / "t.npz"))
+    )
     with np.load(tmp_path / "t.npz") as f:
         t = {k: f[k] for k in f.files}
     _, actor = load_actor_file(actor_path)
@@ -128,11 +146,36 @@ def test_resume_after_interruption_mid_iteration(demos, tmp_path, monkeypatch):
 
 def test_kill_9_then_same_command_resumes(demos, tmp_path):
     out = tmp_path / "k"
-    args = [sys.executable, "-m", "mujoco_exp", "irl", "--env", ENV, "--demos", demos,
-            "--expert-episodes", "2", "--iterations", "3", "--sac-steps", "300",
-            "--random-steps", "60", "--batch-size", "32", "--hidden", "32",
-            "--learner-episodes", "2", "--horizon", "30", "--eval-episodes", "1",
-            "--out", str(out)]
+    args = [
+        sys.executable,
+        "-m",
+        "mujoco_exp",
+        "irl",
+        "--env",
+        ENV,
+        "--demos",
+        demos,
+        "--expert-episodes",
+        "2",
+        "--iterations",
+        "3",
+        "--sac-steps",
+        "300",
+        "--random-steps",
+        "60",
+        "--batch-size",
+        "32",
+        "--hidden",
+        "32",
+        "--learner-episodes",
+        "2",
+        "--horizon",
+        "30",
+        "--eval-episodes",
+        "1",
+        "--out",
+        str(out),
+    ]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 60
     while time.time() < deadline and not (out / "checkpoint.pt").exists():
@@ -143,16 +186,24 @@ def test_kill_9_then_same_command_resumes(demos, tmp_path):
     done_before = len(rows(out))
     assert done_before < 3
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    reference = run_irl(tiny(demos, tmp_path / "ref", iterations=3, sac_steps=300),
-                        progress=False)
+    reference = run_irl(tiny(demos, tmp_path / "ref", iterations=3, sac_steps=300), progress=False)
     assert rows(out) == rows(reference.path)
 
 
 def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
     """actor_best.pt is the actor of the best deterministic evaluation, actor.pt the latest."""
     out = tmp_path / "expert"
-    train_expert(ExpertConfig(env="InvertedPendulum-v5", steps=300, random_steps=100, hidden=16,
-                              eval_every=100, eval_episodes=1, out=str(out)))
+    train_expert(
+        ExpertConfig(
+            env="InvertedPendulum-v5",
+            steps=300,
+            random_steps=100,
+            hidden=16,
+            eval_every=100,
+            eval_episodes=1,
+            out=str(out),
+        )
+    )
     with open(out / "metrics.csv") as f:
         curve = list(csv.DictReader(f))
     best_row = max(curve, key=lambda row: float(row["det_return_mean"]))
@@ -164,8 +215,15 @@ def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
 
 def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
     """A folder with actor.pt but no checkpoint (a shipped expert) is finished or refused."""
-    config = ExpertConfig(env="InvertedPendulum-v5", steps=150, random_steps=100, hidden=16,
-                          eval_every=150, eval_episodes=1, out=str(tmp_path / "e"))
+    config = ExpertConfig(
+        env="InvertedPendulum-v5",
+        steps=150,
+        random_steps=100,
+        hidden=16,
+        eval_every=150,
+        eval_episodes=1,
+        out=str(tmp_path / "e"),
+    )
     train_expert(config)
     (tmp_path / "e" / "checkpoint.pt").unlink()
     curve = (tmp_path / "e" / "metrics.csv").read_text()
@@ -179,16 +237,20 @@ def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
 def test_eqb_without_next_action_equals_erb_bit_for_bit(demos, tmp_path):
     """The plumbing identity of the EQB study: EQB with no a'_E anywhere is ERB."""
     erb = run_irl(tiny(demos, tmp_path / "erb", bootstrap="erb", iterations=2), progress=False)
-    ident = run_irl(tiny(demos, tmp_path / "id", bootstrap="erb+eqb", iterations=2,
-                         eqb_without_next_action=True), progress=False)
+    ident = run_irl(
+        tiny(
+            demos, tmp_path / "id", bootstrap="erb+eqb", iterations=2, eqb_without_next_action=True
+        ),
+        progress=False,
+    )
     assert rows(erb.path) == rows(ident.path)
-    eqb = run_irl(tiny(demos, tmp_path / "eqb", bootstrap="erb+eqb", iterations=2),
-                  progress=False)
+    eqb = run_irl(tiny(demos, tmp_path / "eqb", bootstrap="erb+eqb", iterations=2), progress=False)
     assert rows(eqb.path) != rows(erb.path)
 
 
-@pytest.mark.parametrize("variant", ["soft-max-minus-log2", "hard-max", "entropy-kept",
-                                     "sac-plus-bonus"])
+@pytest.mark.parametrize(
+    "variant", ["soft-max-minus-log2", "hard-max", "entropy-kept", "sac-plus-bonus"]
+)
 def test_eqb_variants_run_and_log_their_bonus(demos, tmp_path, variant):
     run = run_irl(tiny(demos, tmp_path, bootstrap="erb+eqb", eqb_value=variant), progress=False)
     (row,) = rows(run.path)
@@ -212,8 +274,9 @@ def test_diagnostics_per_row_group(demos, tmp_path):
 
 
 def test_frozen_reward_never_moves(demos, tmp_path):
-    run = run_irl(tiny(demos, tmp_path, bootstrap="erb+eqb", iterations=2, freeze_reward=True),
-                  progress=False)
+    run = run_irl(
+        tiny(demos, tmp_path, bootstrap="erb+eqb", iterations=2, freeze_reward=True), progress=False
+    )
     first, second = rows(run.path)
     assert first["reward_expert_mean"] == second["reward_expert_mean"]
 
@@ -233,10 +296,19 @@ def test_reward_net_layer_structures():
     assert float(net(torch.zeros(1, 3)).detach().max()) == 0.5  # clamped to [-c, c]
 
 
-@pytest.mark.parametrize("bad", [dict(bootstrap="eqb"), dict(objective="gail"),
-                                 dict(eqb_value="max"), dict(reward_net="cnn"),
-                                 dict(expert_fraction=1.5), dict(reward_lr=float("inf")),
-                                 dict(lr=float("nan")), dict(horizon=0)])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        dict(bootstrap="eqb"),
+        dict(objective="gail"),
+        dict(eqb_value="max"),
+        dict(reward_net="cnn"),
+        dict(expert_fraction=1.5),
+        dict(reward_lr=float("inf")),
+        dict(lr=float("nan")),
+        dict(horizon=0),
+    ],
+)
 def test_configs_are_validated_when_built(bad):
     with pytest.raises(ValueError):
         IRLConfig(demos="d.npz", out="o", **bad)

@@ -44,10 +44,15 @@ def hand_sac(monkeypatch):
 
 def batch(done, use_eqb, next_act_expert):
     n = len(done)
-    return {"obs": torch.zeros(n, 1), "act": torch.zeros(n, 1), "rew": torch.ones(n),
-            "next_obs": torch.zeros(n, 1), "done": torch.tensor(done),
-            "use_eqb": torch.tensor(use_eqb),
-            "next_act_expert": torch.tensor(next_act_expert).reshape(n, 1)}
+    return {
+        "obs": torch.zeros(n, 1),
+        "act": torch.zeros(n, 1),
+        "rew": torch.ones(n),
+        "next_obs": torch.zeros(n, 1),
+        "done": torch.tensor(done),
+        "use_eqb": torch.tensor(use_eqb),
+        "next_act_expert": torch.tensor(next_act_expert).reshape(n, 1),
+    }
 
 
 def test_sac_and_eqb_targets_by_hand(hand_sac):
@@ -69,8 +74,9 @@ def test_eqb_rows_found_by_mask_not_position(hand_sac):
     b = batch([0.0, 0.0, 0.0, 0.0], [True, False, True, False], [0.5, 0.0, 1.0, 0.0])
     t = hand_sac.critic_target(b)
     np.testing.assert_allclose(t.q_expert_targ.numpy(), [3.0, 2.0, 4.0, 2.0], rtol=1e-6)
-    np.testing.assert_allclose(t.backup.numpy(), [4.2801291, -0.7980501, 5.0856587, -0.7980501],
-                               atol=2e-6)
+    np.testing.assert_allclose(
+        t.backup.numpy(), [4.2801291, -0.7980501, 5.0856587, -0.7980501], atol=2e-6
+    )
 
 
 # V on an EQB row with Q_m(s', a'_E) = 3, Q_m(s', a~') = 2, alpha_E = 1, alpha = 0.2,

@@ -17,11 +17,14 @@ def test_iqm_by_hand():
 def test_probability_of_improvement_by_hand():
     # pairs: 3>1, 3>2, 3=3 (half), 0<1, 0<2, 0<3 -> (2 + 0.5) / 6
     assert probability_of_improvement(np.array([3.0, 0.0]), np.array([1.0, 2.0, 3.0])) == (
-        pytest.approx(2.5 / 6))
+        pytest.approx(2.5 / 6)
+    )
 
 
-@given(st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=6),
-       st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=6))
+@given(
+    st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=6),
+    st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=6),
+)
 def test_probability_of_improvement_is_complementary(x, y):
     p = probability_of_improvement(np.array(x), np.array(y))
     q = probability_of_improvement(np.array(y), np.array(x))

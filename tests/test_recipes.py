@@ -54,8 +54,11 @@ def test_eqb_closed_form_matches_brute_force_over_w(q_e, q_pi, alpha):
     """Appendix: V_EQB = max_w [w (Q(a~') - alpha log w) + (1 - w) (Q(a'_E) - alpha log(1 - w))]."""
     # A linear grid for interior optima plus a logit grid for optima within 1e-5 of 0 or 1
     # (e.g. Q gap 15 at alpha 1: w* = 1.6e-6, which the linear grid's 5e-6 step misses).
-    w = np.sort(np.concatenate([np.linspace(1e-9, 1 - 1e-9, 200001),
-                                1 / (1 + np.exp(-np.linspace(-40, 40, 200001)))]))
+    w = np.sort(
+        np.concatenate(
+            [np.linspace(1e-9, 1 - 1e-9, 200001), 1 / (1 + np.exp(-np.linspace(-40, 40, 200001)))]
+        )
+    )
     w = w[(w > 0) & (w < 1)]
     objective = w * (q_pi - alpha * np.log(w)) + (1 - w) * (q_e - alpha * np.log1p(-w))
     best = objective.max()

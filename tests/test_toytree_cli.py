@@ -213,8 +213,9 @@ def test_console_scripts_are_the_module_command_lines(script, module):
     path = shutil.which(script) or str(Path(sys.executable).parent / script)
     assert Path(path).exists(), f"{script} is not installed next to {sys.executable}"
     by_script = subprocess.run([path, "--help"], capture_output=True, text=True)
-    by_module = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
-                               text=True)
+    by_module = subprocess.run(
+        [sys.executable, "-m", module, "--help"], capture_output=True, text=True
+    )
     assert by_script.returncode == by_module.returncode == 0
     assert by_script.stdout.split("\n", 1)[1] == by_module.stdout.split("\n", 1)[1]
     bad = subprocess.run([path, "no-such-command"], capture_output=True, text=True)

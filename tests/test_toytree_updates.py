@@ -45,8 +45,9 @@ def test_bc_gradient_matches_autograd():
     assert updates.bc_gradient(pi, 0) == pytest.approx(v.grad.numpy(), abs=1e-15)
 
 
-def target(done=0.0, q_sampled=2.0, q_expert=None, logp_expert=None, eqb=False,
-           eqb_value="soft-max"):
+def target(
+    done=0.0, q_sampled=2.0, q_expert=None, logp_expert=None, eqb=False, eqb_value="soft-max"
+):
     """One transition's critic target with r = 0.5, pi(a~'|s') = 1/4, gamma = alpha = 1."""
     return updates.critic_targets(
         np.array([0.5]), np.array([done]), np.array([q_sampled]), np.log([0.25]),

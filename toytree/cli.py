@@ -26,8 +26,9 @@ FIGURES = ("tree_mdp.png", "shaky_hands.png", "curves.csv")
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:
     """One option per ToyConfig field; only the options given end up in the namespace."""
-    add_dataclass_options(parser, ToyConfig,
-                          title="ToyConfig fields (documented in toytree/config.py)")
+    add_dataclass_options(
+        parser, ToyConfig, title="ToyConfig fields (documented in toytree/config.py)"
+    )
 
 
 def build_parser() -> Parser:
@@ -165,8 +166,10 @@ def command_eqb_study(args: argparse.Namespace) -> None:
     lines = ["branching,policy_lr,variant,seed,auc,t90,final"]
     for r in rows:
         for seed, values in enumerate(zip(r["auc"], r["t90"], r["final"], strict=True)):
-            lines.append(f"{r['branching']},{r['policy_lr']!r},{r['variant']},{seed},"
-                         + ",".join(repr(float(v)) for v in values))
+            lines.append(
+                f"{r['branching']},{r['policy_lr']!r},{r['variant']},{seed},"
+                + ",".join(repr(float(v)) for v in values)
+            )
     save_text(out, "eqb_study.csv", "\n".join(lines))
 
 
@@ -204,8 +207,12 @@ def command_run(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    commands = {"figures": command_figures, "claims": command_claims,
-                "eqb-study": command_eqb_study, "run": command_run}
+    commands = {
+        "figures": command_figures,
+        "claims": command_claims,
+        "eqb-study": command_eqb_study,
+        "run": command_run,
+    }
 
     def run() -> None:
         args = build_parser().parse_args(argv)

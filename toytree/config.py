@@ -97,9 +97,7 @@ class ToyConfig:
     initial value is no knob.)"""
 
     # ---- choices that decide the outcome (open) ----
-    reward_weighting: str = field(
-        default="per_trajectory", metadata={"choices": REWARD_WEIGHTINGS}
-    )
+    reward_weighting: str = field(default="per_trajectory", metadata={"choices": REWARD_WEIGHTINGS})
     """Open. Eq. 16 as Algorithm 1's gradient E_{B_E}[grad r] - E_{B_L}[grad r], with each side
     averaged over its trajectories: an expert pair gains eta_r per demonstration, a learner pair
     loses eta_r times its visits per rollout. It is Eq. 16 literally when one learner rollout is

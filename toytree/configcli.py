@@ -123,9 +123,13 @@ def _attribute_docs(cls: type) -> dict[str, str]:
         except (OSError, TypeError):  # no source (built interactively): no docstrings
             continue
         for node, doc in zip(body, body[1:], strict=False):
-            if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
-                    and isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant)
-                    and isinstance(doc.value.value, str)):
+            if (
+                isinstance(node, ast.AnnAssign)
+                and isinstance(node.target, ast.Name)
+                and isinstance(doc, ast.Expr)
+                and isinstance(doc.value, ast.Constant)
+                and isinstance(doc.value.value, str)
+            ):
                 found[node.target.id] = _first_sentence(doc.value.value)
     return found
 
@@ -133,16 +137,19 @@ def _attribute_docs(cls: type) -> dict[str, str]:
 def field_help(cls: type) -> dict[str, str]:
     """Each field's help text: ``metadata["help"]``, else its attribute docstring."""
     docs = _attribute_docs(cls)
-    return {f.name: f.metadata.get("help", docs.get(f.name, ""))
-            for f in dataclasses.fields(cls)}
+    return {f.name: f.metadata.get("help", docs.get(f.name, "")) for f in dataclasses.fields(cls)}
 
 
 def flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def add_config_options(parser: argparse.ArgumentParser, cls: type, exclude: Iterable[str] = (),
-                       title: str | None = None) -> None:
+def add_config_options(
+    parser: argparse.ArgumentParser,
+    cls: type,
+    exclude: Iterable[str] = (),
+    title: str | None = None,
+) -> None:
     """One option per field of the dataclass ``cls`` (but ``exclude``). Only the options given
     end up in the parsed namespace, so ``config_from_args`` can layer them over other values."""
     target: Any = parser.add_argument_group(title) if title else parser
@@ -155,7 +162,8 @@ def add_config_options(parser: argparse.ArgumentParser, cls: type, exclude: Iter
         default = f.default if f.default is not dataclasses.MISSING else None
         shown = " ".join(map(str, default)) if isinstance(default, tuple) else default
         options: dict[str, Any] = {
-            "dest": f.name, "default": argparse.SUPPRESS,
+            "dest": f.name,
+            "default": argparse.SUPPRESS,
             "help": f"{helps[f.name]} (default: {shown})".replace("%", "%%"),
         }
         if hint is bool:
@@ -175,8 +183,9 @@ def add_config_options(parser: argparse.ArgumentParser, cls: type, exclude: Iter
         target.add_argument(flag(f.name), **options)
 
 
-def given_options(args: argparse.Namespace, cls: type,
-                  exclude: Iterable[str] = ()) -> dict[str, Any]:
+def given_options(
+    args: argparse.Namespace, cls: type, exclude: Iterable[str] = ()
+) -> dict[str, Any]:
     """The fields of ``cls`` set on the command line (lists turned into tuples)."""
     given = {}
     for f in dataclasses.fields(cls):
@@ -187,8 +196,12 @@ def given_options(args: argparse.Namespace, cls: type,
     return given
 
 
-def config_from_args(args: argparse.Namespace, cls: type, base: Mapping[str, Any] | None = None,
-                     exclude: Iterable[str] = ()) -> Any:
+def config_from_args(
+    args: argparse.Namespace,
+    cls: type,
+    base: Mapping[str, Any] | None = None,
+    exclude: Iterable[str] = (),
+) -> Any:
     """``cls`` built from ``base`` overridden by the options given; the rest keep their
     defaults. Out-of-range values raise the config's own error (a ``UserError``)."""
     return cls(**{**(base or {}), **given_options(args, cls, exclude)})

@@ -23,16 +23,27 @@ from toytree.runs import expert_return, learning_curves
 # keys are the run-folder names of the MuJoCo study (results/mujoco/Hopper-v5-eqb-stability).
 VARIANTS: tuple[tuple[str, str, str, dict], ...] = (
     ("paper", "ERB + EQB (the paper's soft-max)", "erb+eqb", {}),
-    ("no-next-action", "EQB without a'_E (plumbing: = ERB)", "erb+eqb",
-     {"eqb_without_next_action": True}),
-    ("minus-log2", "EQB soft-max - alpha_E log 2", "erb+eqb",
-     {"eqb_value": "soft-max-minus-log2"}),
+    (
+        "no-next-action",
+        "EQB without a'_E (plumbing: = ERB)",
+        "erb+eqb",
+        {"eqb_without_next_action": True},
+    ),
+    ("minus-log2", "EQB soft-max - alpha_E log 2", "erb+eqb", {"eqb_value": "soft-max-minus-log2"}),
     ("hard-max", "EQB hard max", "erb+eqb", {"eqb_value": "hard-max"}),
-    ("entropy-kept", "EQB with the entropy terms (Eq. 22)", "erb+eqb",
-     {"eqb_value": "entropy-kept"}),
+    (
+        "entropy-kept",
+        "EQB with the entropy terms (Eq. 22)",
+        "erb+eqb",
+        {"eqb_value": "entropy-kept"},
+    ),
     ("frozen-reward", "EQB, reward frozen at init", "erb+eqb", {"reward_lr": 0.0}),
-    ("sac-plus-bonus", "SAC + alpha_E log 2 bonus (no a'_E)", "erb+eqb",
-     {"eqb_value": "sac-plus-bonus"}),
+    (
+        "sac-plus-bonus",
+        "SAC + alpha_E log 2 bonus (no a'_E)",
+        "erb+eqb",
+        {"eqb_value": "sac-plus-bonus"},
+    ),
     ("erb", "ERB", "erb", {}),
     ("maxentirl", "MaxEntIRL", "maxentirl", {}),
 )
@@ -54,18 +65,29 @@ def eqb_study(
                 with np.errstate(all="ignore"):
                     curves = learning_curves(c, method, seeds)
                 expert = expert_return(c)
-                rows.append({"branching": b, "policy_lr": lr, "variant": key, "label": label,
-                             "auc": auc(curves, expert), "t90": t90(curves, expert),
-                             "final": curves[:, -1]})
+                rows.append(
+                    {
+                        "branching": b,
+                        "policy_lr": lr,
+                        "variant": key,
+                        "label": label,
+                        "auc": auc(curves, expert),
+                        "t90": t90(curves, expert),
+                        "final": curves[:, -1],
+                    }
+                )
     width = max(len(label) for _, label, _, _ in VARIANTS)
-    lines = [f"EQB ablations on the tree: {config.iterations} iterations, {config.seeds} seeds; "
-             "AUC = mean return / expert return, T90 = first iteration at 90% of the expert"]
+    lines = [
+        f"EQB ablations on the tree: {config.iterations} iterations, {config.seeds} seeds; "
+        "AUC = mean return / expert return, T90 = first iteration at 90% of the expert"
+    ]
     for b in BRANCHINGS:
         for lr in POLICY_LRS:
-            lines += ["", f"b = {b}, eta_pi = {lr:g}",
-                      f"  {'variant':<{width}}  {'AUC':<15}  T90"]
+            lines += ["", f"b = {b}, eta_pi = {lr:g}", f"  {'variant':<{width}}  {'AUC':<15}  T90"]
             for r in rows:
                 if r["branching"] == b and r["policy_lr"] == lr:
-                    lines.append(f"  {r['label']:<{width}}  {show(r['auc']):<15}  "
-                                 f"{show_t90(r['t90'], config.iterations)}")
+                    lines.append(
+                        f"  {r['label']:<{width}}  {show(r['auc']):<15}  "
+                        f"{show_t90(r['t90'], config.iterations)}"
+                    )
     return "\n".join(lines), rows

@@ -36,18 +36,24 @@ class TreeEnv(gym.Env):
 
     metadata: dict[str, Any] = {"render_modes": []}
 
-    def __init__(self, branching: int = 10, depth: int = 6, shaky: float = 0.0,
-                 parent_action: bool = False, horizon: int | None = None) -> None:
+    def __init__(
+        self,
+        branching: int = 10,
+        depth: int = 6,
+        shaky: float = 0.0,
+        parent_action: bool = False,
+        horizon: int | None = None,
+    ) -> None:
         self.tree = TreeMDP(branching, depth, shaky, parent_action, horizon)
         self.observation_space = spaces.Discrete(self.tree.n_nodes)
         self.action_space = spaces.Discrete(self.tree.n_actions)
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
         super().reset(seed=seed)
         self.tree._rng = self.np_random  # one generator: gymnasium's seeding rules hold
         return self.tree.reset()
 
     def step(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
         return self.tree.step(int(np.asarray(action)))
-

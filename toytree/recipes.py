@@ -104,7 +104,7 @@ def eqb_mixing_weight(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> A
 def eqb_target(reward: Array, done: Array, v_eqb: Array, gamma: float) -> Array:
     """EQB's critic target on expert transitions y_E, Eq. 4:
 
-        y_E = r + gamma (1 - d) V_EQB(s', a~', a'_E).
+    y_E = r + gamma (1 - d) V_EQB(s', a~', a'_E).
     """
     return reward + gamma * (1 - done) * v_eqb
 
@@ -125,14 +125,14 @@ def expert_row_value(
 ) -> Array:
     """The next-state value V in y_E = r + gamma (1 - d) V (Eq. 4) on EQB rows, by ``variant``:
 
-        soft-max             V_EQB (Eq. 6), the paper's EQB;
-        soft-max-minus-log2  V_EQB - alpha_E log 2: the soft maximum without its optimism
-                             (equal to the hard max when Q_m(s', a'_E) = Q_m(s', a~'));
-        hard-max             max(Q_m(s', a'_E), Q_m(s', a~')), the alpha_E -> 0 limit of Eq. 6;
-        entropy-kept         the appendix's value with the -alpha_E log pi terms kept (Eq. 22,
-                             ``eqb_value_with_entropy``; needs ``logp_expert`` = log pi(a'_E|s'));
-        sac-plus-bonus       Q_m(s', a~') - alpha log pi(a~'|s') + alpha_E log 2: SAC's own value
-                             (Eq. 1) plus the largest bonus the soft maximum can add, without a'_E.
+    soft-max             V_EQB (Eq. 6), the paper's EQB;
+    soft-max-minus-log2  V_EQB - alpha_E log 2: the soft maximum without its optimism
+                         (equal to the hard max when Q_m(s', a'_E) = Q_m(s', a~'));
+    hard-max             max(Q_m(s', a'_E), Q_m(s', a~')), the alpha_E -> 0 limit of Eq. 6;
+    entropy-kept         the appendix's value with the -alpha_E log pi terms kept (Eq. 22,
+                         ``eqb_value_with_entropy``; needs ``logp_expert`` = log pi(a'_E|s'));
+    sac-plus-bonus       Q_m(s', a~') - alpha log pi(a~'|s') + alpha_E log 2: SAC's own value
+                         (Eq. 1) plus the largest bonus the soft maximum can add, without a'_E.
     """
     if variant == "soft-max":
         return eqb_value(q_expert_targ, q_pi_targ, alpha_expert)
@@ -143,8 +143,7 @@ def expert_row_value(
     if variant == "entropy-kept":
         if logp_expert is None:
             raise ValueError("entropy-kept needs log pi(a'_E|s') (logp_expert)")
-        return eqb_value_with_entropy(q_expert_targ, logp_expert, q_pi_targ, logp_pi,
-                                      alpha_expert)
+        return eqb_value_with_entropy(q_expert_targ, logp_expert, q_pi_targ, logp_pi, alpha_expert)
     if variant == "sac-plus-bonus":
         return q_pi_targ - alpha * logp_pi + alpha_expert * np.log(2.0)
     raise ValueError(f"unknown EQB value {variant!r}; choose from {', '.join(EQB_VALUES)}")
@@ -173,8 +172,9 @@ def bootstrapped_target(
     filler will do). ``variant`` replaces V_EQB by one of ``expert_row_value``'s ablations.
     """
     y = sac_target(reward, done, q_pi_targ, logp_pi, gamma, alpha)
-    v = expert_row_value(variant, q_expert_targ, q_pi_targ, logp_pi, alpha, alpha_expert,
-                         logp_expert)
+    v = expert_row_value(
+        variant, q_expert_targ, q_pi_targ, logp_pi, alpha, alpha_expert, logp_expert
+    )
     return _where(use_eqb, eqb_target(reward, done, v, gamma), y)
 
 

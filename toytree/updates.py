@@ -98,8 +98,17 @@ def critic_targets(
     if use_eqb is None:
         return recipes.sac_target(reward, done, q_sampled, logp_sampled, gamma, alpha)
     return recipes.bootstrapped_target(
-        reward, done, q_sampled, logp_sampled, q_expert, use_eqb, gamma, alpha, alpha_expert,
-        eqb_value, logp_expert,
+        reward,
+        done,
+        q_sampled,
+        logp_sampled,
+        q_expert,
+        use_eqb,
+        gamma,
+        alpha,
+        alpha_expert,
+        eqb_value,
+        logp_expert,
     )
 
 
