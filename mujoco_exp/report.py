@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mujoco_exp import stats
 from mujoco_exp.demos import expert_return
+from toytree import stats
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above
 

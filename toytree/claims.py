@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from toytree import stats
 from toytree.errors import UserError
 from toytree.experiments import Curves
 from toytree.levels import first_at_or_above
@@ -59,16 +60,25 @@ def plateau(curves: np.ndarray) -> np.ndarray:
     return curves[:, -tail:].mean(axis=1)
 
 
-def show_t90(values: np.ndarray, budget: int) -> str:
+def show_t90(values: np.ndarray, budget: int, ci: bool = False) -> str:
+    """mean +- std over the seeds that reach 90%, and with ``ci`` (when every seed does) the
+    95% bootstrap interval of the mean over seeds."""
     never = values > budget
     if never.all():
         return f">{budget}"
     text = f"{values[~never].mean():.0f} +- {values[~never].std():.0f}"
+    if ci and not never.any():
+        text += " [{:.0f}, {:.0f}]".format(*stats.interval((values,), np.mean))
     return text + (f" ({never.sum()}/{len(values)} seeds >{budget})" if never.any() else "")
 
 
-def show(values: np.ndarray, digits: int = 3) -> str:
-    return f"{values.mean():.{digits}f} +- {values.std():.{digits}f}"
+def show(values: np.ndarray, digits: int = 3, ci: bool = False) -> str:
+    """mean +- std over seeds, and with ``ci`` the 95% bootstrap interval of the mean."""
+    text = f"{values.mean():.{digits}f} +- {values.std():.{digits}f}"
+    if ci:
+        lo, hi = stats.interval((values,), np.mean)
+        text += f" [{lo:.{digits}f}, {hi:.{digits}f}]"
+    return text
 
 
 def beats(a: np.ndarray, b: np.ndarray, lower_is_better: bool) -> bool:
@@ -102,7 +112,8 @@ class ClaimChecker:
         return (
             f"{self.n_seeds} seeds, {self.budget} iterations, expert return {self.expert:g}; "
             f"T90 = iterations to {0.9 * self.expert:g} (90% of the expert's return), "
-            f"AUC = mean return / expert return; values are mean +- std over seeds"
+            f"AUC = mean return / expert return; values are mean +- std over seeds "
+            "[95% bootstrap interval of the mean over seeds, scipy's percentile bootstrap]"
         )
 
     def all(self) -> list[Claim]:
@@ -118,9 +129,9 @@ class ClaimChecker:
             faster = beats(t["erb"], t["maxentirl"], lower_is_better=True)
             ok &= much and faster
             lines.append(
-                f"b={b}: T90 erb+eqb {show_t90(t['erb+eqb'], self.budget)}, "
-                f"erb {show_t90(t['erb'], self.budget)}, "
-                f"maxentirl {show_t90(t['maxentirl'], self.budget)}; "
+                f"b={b}: T90 erb+eqb {show_t90(t['erb+eqb'], self.budget, ci=True)}, "
+                f"erb {show_t90(t['erb'], self.budget, ci=True)}, "
+                f"maxentirl {show_t90(t['maxentirl'], self.budget, ci=True)}; "
                 f"T90 ratio erb / erb+eqb = {ratio:.2f} [{'ok' if much else 'no'}], "
                 f"erb before maxentirl [{'ok' if faster else 'no'}]"
             )
@@ -147,7 +158,9 @@ class ClaimChecker:
             ok &= shrinks
             lines.append(
                 f"b={b}: AUC(erb+eqb) - AUC(erb) at eta_pi "
-                + ", ".join(f"{lr:g}: {show(g)}" for lr, g in zip(self.lrs, gaps, strict=True))
+                + ", ".join(
+                    f"{lr:g}: {show(g, ci=True)}" for lr, g in zip(self.lrs, gaps, strict=True)
+                )
                 + f" [{'shrinks' if shrinks else 'does not shrink'}]"
             )
             lines.append(
@@ -201,7 +214,7 @@ class ClaimChecker:
         if any(len(v) == 0 for v in level.values()):
             raise UserError("the curves lack some shaky-hands methods")
         below = {m: beats(level["bc"], level[m], lower_is_better=True) for m in ("erb", "erb+eqb")}
-        line = ", ".join(f"{m} {show(v, 2)}" for m, v in level.items())
+        line = ", ".join(f"{m} {show(v, 2, ci=True)}" for m, v in level.items())
         return Claim(
             "d",
             "under shaky hands, bc plateaus below erb and erb+eqb",

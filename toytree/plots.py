@@ -1,4 +1,6 @@
-"""The toy figures: the tree grid laid out like the paper's Figure 3, and shaky hands.
+"""The toy figures: the tree grid laid out like the paper's Figure 3, shaky hands, and the
+course's drawings (learning curves with their table, the tree coloured by the learner, EQB's
+meta-policy objective).
 
 Figures are built with ``matplotlib.figure.Figure``, not pyplot, so importing this module never
 changes the backend of a notebook that also plots on its own.
@@ -6,10 +8,19 @@ changes the backend of a notebook that also plots on its own.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from toytree import course_curves, expert_return, meta_policy, recipes
 from toytree.experiments import SHAKY_METHODS, TREE_METHODS, Curves
+
+if TYPE_CHECKING:  # annotations only: the figures do not need the notebook runtime
+    from toytree import Snapshot, ToyConfig, TrainResult, TreeMDP
+    from toytree.course import Drawing
 
 COLORS = {"maxentirl": "tab:blue", "erb": "tab:orange", "erb+eqb": "tab:green", "bc": "tab:red"}
 LABELS = {"maxentirl": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB", "bc": "BC"}
@@ -64,3 +75,174 @@ def shaky_figure(curves: Curves, shaky: float, policy_lr: float, expert: float, 
 
 def save(fig: Figure, path: str) -> None:
     fig.savefig(path, dpi=110)
+
+
+# --------------------------------------------------------------------------------------------
+# The course's learning curves: plotted beside their summary table
+# --------------------------------------------------------------------------------------------
+
+
+def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, title: str) -> None:
+    """Mean true return per iteration with a band of one standard deviation over seeds, one line
+    per method (``band``, as in the package's figures), and the expert's return
+    dashed: the layout of the paper's toy figures."""
+    for method, curve_set in curve_sets.items():
+        band(ax, curve_set, method)
+    ax.axhline(expert, color="grey", linestyle="--", linewidth=1, label="expert")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("true return")
+    ax.set_ylim(-0.1, expert * 1.05 + 0.1)
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="upper left")
+
+
+def curves_drawing(curve_sets: dict[str, np.ndarray], expert: float, title: str) -> Drawing:
+    """The curves of several methods (see ``plot_curves``) and their summary table."""
+    fig = Figure(figsize=(7, 3.8))
+    fig.subplots_adjust(left=0.09, right=0.97, bottom=0.13, top=0.91)
+    plot_curves(fig.subplots(), curve_sets, expert, title)
+    return fig, course_curves.curves_summary(curve_sets, expert)
+
+
+def comparison_drawing(
+    config: ToyConfig, methods: Sequence[str], seeds: int, title: str
+) -> Drawing:
+    """The cached curves of ``methods`` on one ``config``, drawn by ``curves_drawing``."""
+    curve_sets = course_curves.method_curves(config, methods, seeds)
+    return curves_drawing(curve_sets, expert_return(config), title)
+
+
+# --------------------------------------------------------------------------------------------
+# EQB's meta-policy (Section 5.1 and the appendix), for notebook 3
+# --------------------------------------------------------------------------------------------
+
+
+def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -> Figure:
+    """The objective of Eq. 9 against w for a few gaps Q_m(s', a'_E) - Q_m(s', a~'), with the
+    closed-form maximiser (Eq. 21) and value (Eq. 10) marked on each curve."""
+    w = np.linspace(0.0, 1.0, 1001)[1:-1]
+    fig = Figure(figsize=(6.5, 3.6))
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.14, top=0.91)
+    ax = fig.subplots()
+    for gap in q_gaps:
+        q_expert = q_policy + gap
+        (line,) = ax.plot(
+            w,
+            meta_policy.meta_policy_objective(w, q_policy, q_expert, alpha),
+            label=f"$Q_m(s',a'_E) - Q_m(s',\\tilde a') = {gap:g}$",
+        )
+        w_star = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
+        v_star = float(recipes.eqb_value(q_expert, q_policy, alpha))
+        ax.plot([w_star], [v_star], "o", color=line.get_color())
+    ax.set_xlabel("w, the probability of the policy's action $\\tilde a'$")
+    ax.set_ylabel("meta-policy objective (Eq. 9)")
+    ax.set_title("dots: closed-form $w$ (Eq. 21) and $V_{EQB}$ (Eq. 10)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
+# The tree, coloured by what the learner has learned
+# --------------------------------------------------------------------------------------------
+
+FULL_TREE_MAX_LEAVES = 243  # up to 3**5 leaves the whole tree is drawn; beyond, the spine
+
+
+def tree_edges(mdp: TreeMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(parent node, action, parent xy, child xy) of every edge drawn for ``mdp``.
+
+    A small tree is drawn whole, each node above the middle of its leaves. A large one (the
+    paper's b = 10 has a million leaves) is drawn as its spine: the leftmost path in column 0,
+    and at each level the b children of the path node in a row, so every decision the expert
+    makes is one row of the picture. The parent action is not drawn.
+    """
+    b, depth = mdp.branching, mdp.depth
+    if b**depth <= FULL_TREE_MAX_LEAVES:
+        parents = np.arange(mdp.n_internal)
+        levels = mdp.level(parents)
+        x = (parents - mdp.first_node[levels] + 0.5) / float(b) ** levels
+        parent = np.repeat(parents, b)
+        action = np.tile(np.arange(b), len(parents))
+        level = np.repeat(levels, b)
+        child_x = b * (np.repeat(parents, b) - mdp.first_node[level]) + action + 0.5
+        child_x = child_x / float(b) ** (level + 1)
+        parent_xy = np.stack([np.repeat(x, b), -level], axis=1)
+    else:
+        parent = np.repeat(mdp.first_node[:depth], b)
+        action = np.tile(np.arange(b), depth)
+        level = np.repeat(np.arange(depth), b)
+        child_x = action.astype(np.float64)
+        parent_xy = np.stack([np.zeros_like(child_x), -level], axis=1)
+    child_xy = np.stack([child_x, -(level + 1.0)], axis=1)
+    return parent, action, parent_xy, child_xy
+
+
+def tree_picture(
+    mdp: TreeMDP, snapshot: Snapshot, colour_by: str = "policy", ax: Axes | None = None
+) -> Figure:
+    """The tree with each edge (s, a) coloured and thickened by the learner's pi(a|s)
+    (``colour_by="policy"``) or coloured by Q(s, a) (``"q"``); the expert's path is circled."""
+    from matplotlib.collections import LineCollection
+
+    parent, action, parent_xy, child_xy = tree_edges(mdp)
+    if colour_by == "policy":
+        values = snapshot.policy(parent)[np.arange(len(parent)), action]
+        cmap, vmin, vmax, label = "viridis", 0.0, 1.0, "$\\pi(a|s)$"
+        widths = 0.6 + 4.0 * values
+    elif colour_by == "q":
+        values = snapshot.values("q", parent)[np.arange(len(parent)), action]
+        vmin, vmax = float(min(values.min(), 0.0)), float(max(values.max(), 1.0))
+        cmap, label = "magma", "$Q(s,a)$"
+        widths = np.full(len(values), 2.0)
+    else:
+        raise ValueError(f"colour_by must be 'policy' or 'q', got {colour_by!r}")
+    if ax is None:
+        fig = Figure(figsize=(7, 3.8))
+        fig.subplots_adjust(left=0.11, right=0.99, bottom=0.04, top=0.91)
+        ax = fig.subplots()
+    fig = ax.figure
+    lines = LineCollection(
+        np.stack([parent_xy, child_xy], axis=1), array=values, cmap=cmap, linewidths=widths
+    )
+    lines.set_clim(vmin, vmax)
+    ax.add_collection(lines)
+    path = np.isin(parent, mdp.first_node[: mdp.depth]) & (action == 0)
+    ax.plot(
+        *np.vstack([parent_xy[path][:1], child_xy[path]]).T,
+        "o",
+        mfc="none",
+        mec="red",
+        ms=7,
+        label="expert's path",
+    )
+    ax.autoscale()
+    ax.set_yticks(-np.arange(mdp.depth + 1), [f"level {k}" for k in range(mdp.depth + 1)])
+    ax.set_xticks([])
+    ax.set_title(f"iteration {snapshot.iteration}: edges coloured by {label}")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.colorbar(lines, ax=ax, label=label)
+    return fig
+
+
+def learning_tree_drawing(
+    mdp: TreeMDP, result: TrainResult, iteration: int, colour_by: str = "policy"
+) -> Drawing:
+    """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``) beside its
+    true-return curve, with the leftmost-action probabilities along the path as the caption."""
+    fig = Figure(figsize=(11, 3.8))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.13, top=0.91, wspace=0.2)
+    tree_ax, curve_ax = fig.subplots(1, 2, width_ratios=[1.6, 1])
+    snapshot = result.snapshots[iteration]
+    tree_picture(mdp, snapshot, colour_by, ax=tree_ax)
+    curve_ax.plot(result.returns, color="tab:green")
+    curve_ax.axvline(iteration, color="black", linewidth=1)
+    curve_ax.axhline(mdp.depth, color="grey", linestyle="--", linewidth=1, label="expert")
+    curve_ax.set_ylim(0, mdp.depth * 1.05)
+    curve_ax.set_xlabel("iteration")
+    curve_ax.set_ylabel("true return")
+    curve_ax.set_title(f"return {result.returns[iteration]:.2f} at iteration {iteration}")
+    curve_ax.legend(fontsize=8)
+    pi_left = snapshot.policy(mdp.first_node[: mdp.depth])[:, 0]
+    probabilities = ", ".join(f"{p:.2f}" for p in pi_left)
+    caption = f"&pi;(leftmost | path node), level 0 to {mdp.depth - 1}: {probabilities}"
+    return fig, caption

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mujoco_exp.stats import interval, iqm, probability_of_improvement, seed_interval, show
+from toytree.stats import interval, iqm, probability_of_improvement, seed_interval, show
 
 
 def test_iqm_by_hand():

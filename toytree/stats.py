@@ -1,6 +1,7 @@
 """Interval estimates over seeds, the field's convention for RL results (Agarwal et al., 2021,
 "Deep RL at the edge of the statistical precipice"): interquartile means, bootstrap confidence
-intervals stratified by method, and the probability of improvement.
+intervals stratified by method, and the probability of improvement. Used by the toy's claims
+report and by ``mujoco_exp.report``.
 
 The resampling is scipy's (``scipy.stats.bootstrap``, percentile intervals): with 2 or 3 seeds
 the intervals are wide, and they are shown as they are.
