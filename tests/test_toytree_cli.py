@@ -93,7 +93,8 @@ def test_claims_on_known_curves(tmp_path, capsys, eqb_small_lr, bc_plateau, verd
     found = [line.split("-> ")[1] for line in out.splitlines() if "-> " in line]
     assert found == verdicts
     if verdicts[0] == "PASS":
-        assert "T90 erb+eqb 21 +- 1, erb 41 +- 1, maxentirl 61 +- 1" in out
+        # per seed 20, 21, 22: mean 21, the bootstrap interval of the mean spans the seeds
+        assert "T90 erb+eqb 21 +- 1 [20, 22], erb 41 +- 1 [40, 42], maxentirl 61 +- 1 [60, 62]" in out
 
 
 BAD = [
