@@ -94,7 +94,9 @@ def test_claims_on_known_curves(tmp_path, capsys, eqb_small_lr, bc_plateau, verd
     assert found == verdicts
     if verdicts[0] == "PASS":
         # per seed 20, 21, 22: mean 21, the bootstrap interval of the mean spans the seeds
-        assert "T90 erb+eqb 21 +- 1 [20, 22], erb 41 +- 1 [40, 42], maxentirl 61 +- 1 [60, 62]" in out
+        assert (
+            "T90 erb+eqb 21 +- 1 [20, 22], erb 41 +- 1 [40, 42], maxentirl 61 +- 1 [60, 62]" in out
+        )
 
 
 BAD = [
