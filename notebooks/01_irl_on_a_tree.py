@@ -28,7 +28,7 @@
 # The first cell reads `COURSE_SMOKE`: set it to `1` for a tiny, fast run (the tests do).
 
 # %%
-from toytree import course
+from toytree import course, plots
 
 SMOKE = course.smoke_mode()
 print("smoke mode" if SMOKE else "full size")
@@ -142,7 +142,7 @@ tree_panel = course.SliderPanel(
     widgets.SelectionSlider(
         options=snapshot_iterations, value=snapshot_iterations[-1], description="iteration"
     ),
-    lambda iteration: course.learning_tree_drawing(small, result, iteration),
+    lambda iteration: plots.learning_tree_drawing(small, result, iteration),
 )
 tree_panel
 
@@ -158,7 +158,7 @@ paper_tree = TreeMDP(branching=10, depth=6)
 paper_result = train(
     paper_config, "maxentirl", seed=0, snapshot_iterations=(paper_config.iterations,)
 )
-fig, caption = course.learning_tree_drawing(
+fig, caption = plots.learning_tree_drawing(
     paper_tree, paper_result, paper_config.iterations, colour_by="q"
 )
 print(caption.replace("&pi;", "pi"))

@@ -31,7 +31,7 @@
 # expert's states too, so the learner learns about the path without having to reach it first.
 
 # %%
-from toytree import course
+from toytree import course, course_curves, plots
 
 SMOKE = course.smoke_mode()
 print("smoke mode" if SMOKE else "full size")
@@ -67,7 +67,7 @@ for key, values in batch.items():
 # %%
 SEEDS = course.sized(5, 2)
 base = ToyConfig(iterations=course.sized(300, 30))
-fig, table = course.comparison_drawing(
+fig, table = plots.comparison_drawing(
     base, ["maxentirl", "erb"], SEEDS, "b = 10, $\\eta_\\pi = 10^{-3}$"
 )
 course.show(fig)
@@ -99,13 +99,13 @@ def fraction_config(fraction: float) -> ToyConfig:
     return base.with_(expert_fraction=fraction)
 
 
-course.precompute(FRACTIONS, lambda f: course.curves(fraction_config(f), "erb", SEEDS))
+course.precompute(FRACTIONS, lambda f: course_curves.curves(fraction_config(f), "erb", SEEDS))
 fraction_panel = course.SliderPanel(
     widgets.SelectionSlider(options=FRACTIONS, value=0.5, description="expert fraction"),
-    lambda f: course.curves_drawing(
+    lambda f: plots.curves_drawing(
         {
-            "maxentirl": course.curves(base, "maxentirl", SEEDS),
-            "erb": course.curves(fraction_config(f), "erb", SEEDS),
+            "maxentirl": course_curves.curves(base, "maxentirl", SEEDS),
+            "erb": course_curves.curves(fraction_config(f), "erb", SEEDS),
         },
         expert_return(base),
         f"ERB with {f:.0%} expert transitions",
@@ -115,11 +115,12 @@ fraction_panel
 
 # %%
 same = np.array_equal(
-    course.curves(fraction_config(0.0), "erb", SEEDS), course.curves(base, "maxentirl", SEEDS)
+    course_curves.curves(fraction_config(0.0), "erb", SEEDS),
+    course_curves.curves(base, "maxentirl", SEEDS),
 )
 print("ERB at fraction 0 is MaxEntIRL, bit for bit:", same)
 for f in FRACTIONS:
-    final = course.curves(fraction_config(f), "erb", SEEDS)[:, -1]
+    final = course_curves.curves(fraction_config(f), "erb", SEEDS)[:, -1]
     print(f"expert fraction {f:4.2f}: final return {final.mean():.2f} +- {final.std():.2f}")
 
 # %% [markdown]

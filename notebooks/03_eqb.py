@@ -34,7 +34,7 @@
 # the main slider, the policy learning rate $\eta_\pi$, when EQB helps: when the policy is slow.
 
 # %%
-from toytree import course
+from toytree import course, course_curves, meta_policy, plots
 
 SMOKE = course.smoke_mode()
 print("smoke mode" if SMOKE else "full size")
@@ -74,7 +74,7 @@ print("smoke mode" if SMOKE else "full size")
 # are equal, $w = 1/2$ and the value is the larger Q plus $\alpha \log 2$.
 
 # %%
-course.show(course.meta_policy_figure(q_policy=1.0, q_gaps=[-1.0, 0.0, 1.0, 2.0], alpha=1.0))
+course.show(plots.meta_policy_figure(q_policy=1.0, q_gaps=[-1.0, 0.0, 1.0, 2.0], alpha=1.0))
 
 # %% [markdown]
 # ## Checking the closed form by brute force
@@ -95,7 +95,7 @@ for q_policy, q_expert, alpha in [
     (5.0, 5.0, 1.0),
     (-2.0, 4.0, 2.5),
 ]:
-    w_grid, v_grid = course.brute_force_meta_value(q_policy, q_expert, alpha)
+    w_grid, v_grid = meta_policy.brute_force_meta_value(q_policy, q_expert, alpha)
     w_closed = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
     v_closed = float(recipes.eqb_value(q_expert, q_policy, alpha))
     checks.append((v_closed, v_grid))
@@ -114,7 +114,7 @@ print(f"largest gap between closed form and brute force: {worst:.1e}")
 
 # %%
 logp_policy, logp_expert = -0.5, -2.0
-w_grid, v_grid = course.brute_force_meta_value(
+w_grid, v_grid = meta_policy.brute_force_meta_value(
     1.3, 2.1, 0.2, logp_policy=logp_policy, logp_expert=logp_expert
 )
 v_kept = float(recipes.eqb_value_with_entropy(2.1, logp_expert, 1.3, logp_policy, 0.2))
@@ -177,10 +177,10 @@ def eta_config(eta: float) -> ToyConfig:
     return base.with_(policy_lr=course.snap_log(eta, eta_slider))
 
 
-course.precompute(ETAS, lambda eta: course.method_curves(eta_config(eta), METHODS, SEEDS))
+course.precompute(ETAS, lambda eta: course_curves.method_curves(eta_config(eta), METHODS, SEEDS))
 eta_panel = course.SliderPanel(
     eta_slider,
-    lambda eta: course.comparison_drawing(
+    lambda eta: plots.comparison_drawing(
         eta_config(eta), METHODS, SEEDS, f"b = 10, $\\eta_\\pi$ = {eta:.1e}"
     ),
 )
@@ -194,7 +194,7 @@ eta_panel
 # %%
 advantage, behind, maxent_gap = {}, {}, {}
 for eta in ETAS:
-    runs = {m: course.curves(eta_config(eta), m, SEEDS) for m in METHODS}
+    runs = {m: course_curves.curves(eta_config(eta), m, SEEDS) for m in METHODS}
     finals = {m: c[:, -1].mean() for m, c in runs.items()}
     advantage[eta] = finals["erb+eqb"] - finals["erb"]
     behind[eta] = int((runs["erb+eqb"].mean(0) < runs["erb"].mean(0)).sum())

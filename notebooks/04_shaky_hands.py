@@ -26,7 +26,7 @@
 # too, in the real dynamics: its critic finds out that climbing back is worth something.
 
 # %%
-from toytree import course
+from toytree import course, course_curves, plots
 
 SMOKE = course.smoke_mode()
 print("smoke mode" if SMOKE else "full size")
@@ -83,7 +83,7 @@ base = ToyConfig(
     iterations=course.sized(300, 30),
     eval_episodes=course.sized(100, 20),
 )
-fig, table = course.comparison_drawing(base, METHODS, SEEDS, "shaky hands 0.2, b = 10")
+fig, table = plots.comparison_drawing(base, METHODS, SEEDS, "shaky hands 0.2, b = 10")
 course.show(fig)
 
 # %%
@@ -100,7 +100,7 @@ HTML(table)
 # %%
 from toytree.claims import plateau as plateau_of
 
-plateau = {m: plateau_of(course.curves(base, m, SEEDS)) for m in METHODS}
+plateau = {m: plateau_of(course_curves.curves(base, m, SEEDS)) for m in METHODS}
 for method, values in plateau.items():
     print(f"{method:10s} plateau {values.mean():.2f} +- {values.std():.2f}")
 holds = all(plateau["bc"].mean() < plateau[m].mean() for m in ("erb", "erb+eqb"))
@@ -152,10 +152,10 @@ def shaky_config(shaky: float) -> ToyConfig:
     return base.with_(shaky=shaky)
 
 
-course.precompute(SHAKY, lambda p: course.method_curves(shaky_config(p), METHODS, SEEDS))
+course.precompute(SHAKY, lambda p: course_curves.method_curves(shaky_config(p), METHODS, SEEDS))
 shaky_panel = course.SliderPanel(
     widgets.SelectionSlider(options=SHAKY, value=0.2, description="shaky"),
-    lambda p: course.comparison_drawing(
+    lambda p: plots.comparison_drawing(
         shaky_config(p), METHODS, SEEDS, f"shaky hands {p:.1f}, b = 10"
     ),
 )
@@ -163,7 +163,7 @@ shaky_panel
 
 # %%
 for p in SHAKY:
-    finals = {m: course.curves(shaky_config(p), m, SEEDS)[:, -1].mean() for m in METHODS}
+    finals = {m: course_curves.curves(shaky_config(p), m, SEEDS)[:, -1].mean() for m in METHODS}
     print(f"shaky {p:.1f}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items()))
 shaky_panel.slider.value = SHAKY[-1]
 shaky_panel.slider.value = SHAKY[0]

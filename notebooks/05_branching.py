@@ -22,7 +22,7 @@
 # the recipes, which replace exploration by the expert's transitions, should gain more.
 
 # %%
-from toytree import course
+from toytree import course, course_curves, plots
 
 SMOKE = course.smoke_mode()
 print("smoke mode" if SMOKE else "full size")
@@ -67,10 +67,12 @@ def branching_config(b: int) -> ToyConfig:
     return base.with_(branching=b)
 
 
-course.precompute(BRANCHINGS, lambda b: course.method_curves(branching_config(b), METHODS, SEEDS))
+course.precompute(
+    BRANCHINGS, lambda b: course_curves.method_curves(branching_config(b), METHODS, SEEDS)
+)
 branching_panel = course.SliderPanel(
     widgets.SelectionSlider(options=BRANCHINGS, value=BRANCHINGS[-1], description="branching"),
-    lambda b: course.comparison_drawing(
+    lambda b: plots.comparison_drawing(
         branching_config(b), METHODS, SEEDS, f"b = {b}, $\\eta_\\pi = 10^{{-3}}$"
     ),
 )
@@ -86,7 +88,7 @@ branching_panel
 # %%
 gains = {}
 for b in BRANCHINGS:
-    runs = {m: course.curves(branching_config(b), m, SEEDS) for m in METHODS}
+    runs = {m: course_curves.curves(branching_config(b), m, SEEDS) for m in METHODS}
     final = {m: c[:, -1].mean() for m, c in runs.items()}
     area = {m: c.mean() for m, c in runs.items()}
     gains[b] = {m: final[m] - final["maxentirl"] for m in ("erb", "erb+eqb")}

@@ -34,7 +34,8 @@ PROBES = {
     "02_erb": {
         "same": "bool(same)",
         "fractions": "FRACTIONS",
-        "erb_final_half": "float(course.curves(fraction_config(0.5), 'erb', SEEDS)[:, -1].mean())",
+        "erb_final_half": "float(course_curves.curves(fraction_config(0.5), 'erb', SEEDS)"
+        "[:, -1].mean())",
         "config": "dataclasses.asdict(base)",
         "seeds": "SEEDS",
         "redraws": "len(fraction_panel.redraw_seconds)",
@@ -202,9 +203,9 @@ def test_notebook_3_eqb_closed_form_equals_brute_force_and_slider_redraws():
 
 
 def test_eqb_value_is_the_maximum_of_the_meta_policy_objective():
-    from toytree import course
+    from toytree import meta_policy
 
-    w_best, v_best = course.brute_force_meta_value(0.7, -0.4, 0.5)
+    w_best, v_best = meta_policy.brute_force_meta_value(0.7, -0.4, 0.5)
     assert v_best == pytest.approx(float(recipes.eqb_value(-0.4, 0.7, 0.5)), abs=1e-8)
     assert w_best == pytest.approx(float(recipes.eqb_mixing_weight(-0.4, 0.7, 0.5)), abs=1e-5)
 
@@ -257,8 +258,8 @@ def test_a_students_own_pyplot_figure_still_shows_after_the_course_helpers():
     notebook = nbformat.v4.new_notebook()
     notebook.cells = [
         nbformat.v4.new_code_cell(
-            "from toytree import ToyConfig, course\n"
-            "fig, caption = course.comparison_drawing(ToyConfig(iterations=3), ['erb'], 1, 't')\n"
+            "from toytree import ToyConfig, course, plots\n"
+            "fig, caption = plots.comparison_drawing(ToyConfig(iterations=3), ['erb'], 1, 't')\n"
             "course.show(fig)"
         ),
         nbformat.v4.new_code_cell("import matplotlib.pyplot as plt\nplt.plot([1, 2])\nplt.show()"),
