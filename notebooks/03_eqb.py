@@ -283,9 +283,45 @@ print(
 
 # %% [markdown]
 # On the tree the expert's next action does most of the work at the slow policy, where EQB
-# matters; the bonus alone helps less (the numbers above). On Hopper the same ablations tell a
-# different story: notebook 6 shows the study (`results/mujoco/Hopper-v5-eqb-stability/`), where
-# EQB reaches the expert in a few iterations and then does not stay there.
+# matters; the bonus alone helps less (the numbers above).
+#
+# ## The same question on Hopper
+#
+# `results/mujoco/Hopper-v5-eqb-stability/` ran the same ablations in `mujoco_exp` on
+# Hopper-v5 (MaxEntIRL, 20 iterations, 2 seeds each; notebook 6 has the full study and its
+# diagnostics). The measure there is speed *and* staying: the first iteration at 90% of the
+# expert's deterministic return, and the share of the later iterations still at 90%.
+
+# %%
+import contextlib
+
+from mujoco_exp.report import first_reach, load_groups, stays_fraction
+
+hopper = {}
+study_dir = course.repo_root() / "results" / "mujoco" / "Hopper-v5-eqb-stability"
+if any(study_dir.glob("*/seed*/metrics.csv")):
+    with contextlib.chdir(course.repo_root()):
+        for g in load_groups([str(study_dir)]):
+            level = 0.9 * g.expert
+            firsts = [first_reach(c, level) for c in g.det]
+            stays = [stays_fraction(c, level) for c in g.det]
+            hopper[g.method] = (firsts, stays, g.det.shape[1])
+            print(
+                f"{g.method:46s} {g.det.shape[1]:2d} it.: first at 90% "
+                + ", ".join("never" if np.isnan(f) else f"{f:.0f}" for f in firsts)
+                + "; stays "
+                + ", ".join("-" if np.isnan(v) else f"{v:.0%}" for v in stays)
+            )
+else:
+    print("The Hopper study has no runs yet.")
+
+# %% [markdown]
+# Read the two sets of numbers side by side: on the tree the bonus without $a'_E$
+# (`sac-plus-bonus`) and the soft maximum without its bonus (`hard-max`, `minus-log2`) each
+# keep part of EQB's gain, and the expert's action keeps most of it. The Hopper table above says
+# for each variant whether it gets to the expert at all and whether it stays; the study's README
+# (`results/mujoco/Hopper-v5-eqb-stability/README.md`) says what the two disagree on, with
+# these numbers.
 #
 # ## Try this
 #

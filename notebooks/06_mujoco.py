@@ -92,7 +92,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from IPython.display import Image, display
+from IPython.display import Image, Markdown, display
 
 from mujoco_exp.report import report
 
@@ -103,13 +103,13 @@ studies = [
     if any(readme.parent.glob("**/metrics.csv"))
 ]
 for study in studies:  # one report per study: each folder is one experiment
-    print(
-        f"\n## results/mujoco/{study.name}: "
-        f"{(study / 'README.md').read_text().splitlines()[0].lstrip('# ')}\n"
-    )
+    title = (study / "README.md").read_text().splitlines()[0].lstrip("# ")
     report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
     with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
-        print(report([str(study)], str(report_dir)))
+        text = report([str(study)], str(report_dir))
+    # the tables as tables; the figure lines (paths of a temporary folder) become the figures
+    tables = "\n".join(line for line in text.splitlines() if not line.startswith("figure: "))
+    display(Markdown(f"## `results/mujoco/{study.name}`: {title}\n\n{tables}"))
     for figure in sorted(report_dir.glob("*.png")):
         display(Image(filename=str(figure)))
 if not studies:
@@ -117,6 +117,13 @@ if not studies:
         "No IRL results are shipped yet (results/mujoco/ holds no run); they come from "
         "`python -m mujoco_exp sweep`."
     )
+
+# %% [markdown]
+# The expert-fraction study (`Hopper-v5-erb-fraction`) ends with batches of expert rows only
+# (fraction 1): there the return collapses and the critic loss grows without bound (its
+# README has the numbers), because no learner row ever pulls down the values of the states off
+# the expert's path. Notebook 2 (`02_erb.ipynb`) moves the same expert fraction on the tree with
+# its slider.
 
 # %% [markdown]
 # ## After EQB reaches the expert: the stability study
@@ -242,7 +249,8 @@ else:
 # %%
 if live_rows:
     with contextlib.chdir(ROOT):
-        print(report([str(live_dir)], str(live_dir / "report")))
+        text = report([str(live_dir)], str(live_dir / "report"))
+    display(Markdown("\n".join(ln for ln in text.splitlines() if not ln.startswith("figure: "))))
     for figure in sorted((live_dir / "report").glob("*.png")):
         display(Image(filename=str(figure)))
 
