@@ -1,4 +1,4 @@
-# The course book: `python -m toytree.course book` (see book/README.md) builds it offline into
+# The course book: `jupyter-book build book --warningiserror` (see book/README.md) builds it offline into
 # book/_build/html with every warning an error. COURSE_SMOKE=1 executes the notebooks at smoke size.
 title: "Inverse RL with expert bootstrapping"
 author: "irl-bootstrap contributors"
