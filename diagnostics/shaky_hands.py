@@ -61,8 +61,9 @@ def main() -> None:
         )
         for it in (300, config.iterations):
             snap = result.snapshots[it]
+            climb = snap.policy(children)[:, b].mean()
             print(
-                f"  iteration {it}: pi(up | off-path child) {snap.policy(children)[:, b].mean():.2f} "
+                f"  iteration {it}: pi(up | off-path child) {climb:.2f} "
                 f"(uniform {1 / mdp.n_actions:.2f}); pi(left | path node) "
                 + " ".join(f"{p:.2f}" for p in snap.policy(path)[:, 0])
             )
