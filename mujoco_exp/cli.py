@@ -34,13 +34,23 @@ def _demos(args: argparse.Namespace) -> None:
     validate(config)  # before the import of torch: a bad flag is refused at once
     from mujoco_exp.demos import record_demos
 
-    meta = record_demos(config)
-    print(
-        f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
-        f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
-        f"stochastic {meta['expert_stoch_return_mean']:.1f} +- "
-        f"{meta['expert_stoch_return_std']:.1f} ({meta['eval_episodes']} episodes each)"
-    )
+    if config.export_minari:  # a bad or taken name is refused before any rollout
+        from mujoco_exp.minari_io import check_new_dataset_id
+
+        check_new_dataset_id(config.export_minari)
+    if not config.from_demos:
+        meta = record_demos(config)
+        print(
+            f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
+            f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
+            f"stochastic {meta['expert_stoch_return_mean']:.1f} +- "
+            f"{meta['expert_stoch_return_std']:.1f} ({meta['eval_episodes']} episodes each)"
+        )
+    if config.export_minari:
+        from mujoco_exp.minari_io import export_minari
+
+        folder = export_minari(config.from_demos or config.out, config.export_minari)
+        print(f"Minari dataset {config.export_minari} in {folder}")
 
 
 def _irl(args: argparse.Namespace) -> None:

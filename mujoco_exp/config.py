@@ -75,6 +75,12 @@ class DemosConfig:
     eval_episodes: int = _doc(10, "episodes of each expert evaluation stored in the metadata")
     seed: int = _doc(0, "seed of the episodes' start states")
     out: str = _doc("", "demonstration file NAME.npz (NAME.json is written beside it)")
+    export_minari: str = _doc(
+        "", "also write the demos as the Minari dataset NAME (under MINARI_DATASETS_PATH)"
+    )
+    from_demos: str = _doc(
+        "", "with --export-minari: export this existing NAME.npz instead of recording"
+    )
 
     def __post_init__(self) -> None:
         validate(self, require_paths=False)
@@ -150,8 +156,13 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
     if isinstance(config, DemosConfig):
         if config.episodes < 1 or config.eval_episodes < 1:
             raise ConfigError("--episodes and --eval-episodes must be positive")
-        if require_paths and (not config.expert or not config.out.endswith(".npz")):
-            raise ConfigError("--expert and --out NAME.npz are required")
+        if config.from_demos:
+            if not config.export_minari:
+                raise ConfigError("--from-demos needs --export-minari NAME")
+            if config.expert:
+                raise ConfigError("give --expert (record) or --from-demos (export), not both")
+        elif require_paths and (not config.expert or not config.out.endswith(".npz")):
+            raise ConfigError("--expert and --out NAME.npz are required (or --from-demos)")
         return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
     if isinstance(config, ExpertConfig):

@@ -129,8 +129,16 @@ def _training_config(actor_path: str) -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
-def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]:
-    """The first ``n_episodes`` episodes of a demo file, checked against the env's dimensions."""
+MINARI_PREFIX = "minari:"  # --demos minari:NAME reads the Minari dataset NAME
+
+
+def read_demos(path: str) -> dict[str, np.ndarray]:
+    """Every field of a demo file, or of the Minari dataset NAME for ``minari:NAME`` (converted
+    to this schema by ``mujoco_exp.minari_io``), unchecked: ``check_demos`` checks them."""
+    if path.startswith(MINARI_PREFIX):
+        from mujoco_exp.minari_io import read_minari  # minari and h5py only when asked for
+
+        return read_minari(path[len(MINARI_PREFIX) :])[0]
     p = Path(path)
     if not p.is_file():
         raise UserError(f"demos {path} not found")
@@ -143,6 +151,13 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
         raise UserError(f"demos {path} lack the field {e} (schema {SCHEMA})") from None
     except Exception as e:
         raise UserError(f"demos {path} are corrupt: {e}") from None
+    return data
+
+
+def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]:
+    """The first ``n_episodes`` episodes of a demo file (or ``minari:NAME``), checked against
+    the env's dimensions."""
+    data = read_demos(path)
     env = make_env(env_id)
     space = env.action_space
     check_demos(data, path, env_id, env.observation_space.shape[0], space.low, space.high)

@@ -13,6 +13,7 @@ SAC, its replay buffer, r(s) and the discriminator persist across iterations.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from pathlib import Path
@@ -22,7 +23,7 @@ import torch
 from tqdm import tqdm
 
 from mujoco_exp.config import IRLConfig
-from mujoco_exp.demos import load_demos
+from mujoco_exp.demos import MINARI_PREFIX, load_demos
 from mujoco_exp.envs import STREAM_LEARNER, episode_seed, evaluate, fixed_horizon_states
 from mujoco_exp.learner import Learner
 from mujoco_exp.nets import LOG_STD_MIN, RewardNet
@@ -310,9 +311,15 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
         irl.load_state_dict(state["irl"])
     # The run keeps its expert's metadata, so a report needs no path to the demo file (the
     # config's path is relative to wherever the run was started).
-    meta = Path(config.demos).with_suffix(".json")
-    if meta.is_file() and not (run.path / "demos.json").exists():
-        atomic_write_bytes(run.path / "demos.json", meta.read_bytes())
+    if not (run.path / "demos.json").exists():
+        meta = Path(config.demos).with_suffix(".json")
+        if config.demos.startswith(MINARI_PREFIX):
+            from mujoco_exp.minari_io import minari_metadata
+
+            text = json.dumps(minari_metadata(config.demos[len(MINARI_PREFIX) :]), indent=2)
+            atomic_write_bytes(run.path / "demos.json", text.encode())
+        elif meta.is_file():
+            atomic_write_bytes(run.path / "demos.json", meta.read_bytes())
     desc = f"{config.env} {config.objective} {config.bootstrap} s{config.seed}"
     with tqdm(
         total=config.iterations, initial=irl.iteration, desc=desc, unit="it", disable=not progress
