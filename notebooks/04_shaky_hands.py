@@ -113,11 +113,11 @@ print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES
 # lands the learner, the right move is to climb back (action $b$). BC never trained on such a
 # state, so its policy there is still uniform, $1/(b+1) \approx 0.09$; the IRL learners have
 # visited those states in their own rollouts. **At the last path node** the expert takes the last
-# leftmost action, into a leaf, which ends the episode. An IRL learner optimises its *learned*
-# reward, which is positive along the path; with the parent action it can climb back up and walk
-# the rewarded path again until the time limit, and if its critic values that more than ending
-# the episode, it stops short of the last reward. BC has no reward to farm. Compare the last
-# entry of "P(left | on the path)" and the two Q values below.
+# leftmost action, into a leaf. Here the leaf is *absorbing*, as in f-IRL's MuJoCo setup: the
+# episode runs on to the time limit, the learner stays at the leaf, and the leaf's learned
+# reward (high: the expert's demonstration sits there until the end) counts on every remaining
+# step (`ToyConfig.absorbing_leaf`). The cell prints, for each learner, how often it climbs back
+# and how often it takes the leftmost action along the path.
 
 # %%
 iterations = base.iterations
@@ -132,6 +132,27 @@ for method in METHODS:
         f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}\n"
         f"{'':10s} P(left | on the path)        {np.round(left, 2)}\n"
         f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}"
+    )
+
+# %% [markdown]
+# ### The paper vs this toy: what a terminal leaf does
+#
+# The paper does not say whether a leaf ends the episode under shaky hands. If it does
+# (`absorbing_leaf=False`), the IRL learners stop short of the last reward: with the entropy
+# weight $\alpha = 1$ every step that is not the last earns an entropy bonus, so under their own
+# learned reward climbing back up at the last path node is worth more than finishing (the soft
+# optimum; the hard optimum goes down). `diagnostics/shaky_hands.py` measures it at 1000
+# iterations; the cell compares the two conventions for ERB on this notebook's budget.
+
+# %%
+terminal = base.with_(absorbing_leaf=False)
+for name, config in (("absorbing leaf", base), ("terminal leaf", terminal)):
+    snapshot = train(config, "erb", seed=0, snapshot_iterations=(iterations,)).snapshots[iterations]
+    erb_plateau = plateau_of(course_curves.curves(config, "erb", SEEDS)).mean()
+    bc_plateau = plateau_of(course_curves.curves(config, "bc", SEEDS)).mean()
+    print(
+        f"{name:15s} ERB: P(left | last path node) {snapshot.policy([last])[0, 0]:.2f}, "
+        f"plateau {erb_plateau:.2f} (BC {bc_plateau:.2f})"
     )
 
 # %% [markdown]

@@ -103,3 +103,41 @@ def test_expert_demo_carries_next_expert_action():
 def test_invalid_knobs(kwargs, message):
     with pytest.raises(ValueError, match=message):
         TreeMDP(**kwargs)
+
+
+def test_absorbing_leaf_by_hand():
+    """b = 2, depth 2, horizon 4: the expert walks 0 -> 1 -> 3 and stays at leaf 3."""
+    from toytree.errors import ConfigError
+
+    mdp = TreeMDP(branching=2, depth=2, parent_action=True, horizon=4, absorbing_leaf=True)
+    demo = mdp.expert_demo()
+    assert demo.node.tolist() == [0, 1, 3, 3] and demo.next_node.tolist() == [1, 3, 3, 3]
+    assert demo.action.tolist() == [0, 0, 0, 0] and demo.next_action.tolist() == [0, 0, 0, 0]
+    assert not demo.done.any()
+    # every action at a leaf stays there, pays no true reward and ends nothing
+    nodes, actions = np.array([3, 3, 3, 4]), np.array([0, 1, 2, 0])
+    next_nodes, rewards, terminated, _ = mdp.step_batch(nodes, actions, np.array([2, 2, 2, 2]))
+    assert next_nodes.tolist() == [3, 3, 3, 4] and rewards.tolist() == [0, 0, 0, 0]
+    assert not terminated.any()
+    assert mdp.n_states == mdp.n_nodes == 7
+    mdp.reset(seed=0)
+    steps = [mdp.step(0) for _ in range(4)]
+    assert [s[1] for s in steps] == [1.0, 1.0, 0.0, 0.0]
+    assert [s[2] for s in steps] == [False] * 4 and [s[3] for s in steps] == [False] * 3 + [True]
+    with pytest.raises(ConfigError, match="absorbing-leaf needs the parent action"):
+        TreeMDP(branching=2, depth=2, absorbing_leaf=True)
+
+
+def test_absorbing_leaf_changes_only_the_parent_action_tree():
+    from toytree import ToyConfig, learning_curves
+
+    plain = ToyConfig(branching=3, depth=3, iterations=20, seeds=2)
+    assert np.array_equal(
+        learning_curves(plain, "erb", [0, 1]),
+        learning_curves(plain.with_(absorbing_leaf=False), "erb", [0, 1]),
+    )
+    shaky = plain.with_(shaky=0.2, parent_action=True)
+    assert not np.array_equal(
+        learning_curves(shaky, "erb", [0, 1]),
+        learning_curves(shaky.with_(absorbing_leaf=False), "erb", [0, 1]),
+    )

@@ -39,6 +39,16 @@ class ToyConfig:
     """Open. Episode step limit; ``None`` means ``2 * depth``. It never binds without the parent
     action (a leaf comes after ``depth`` steps); with it, 2 * depth leaves room to recover from a
     few slips, like the time limit of a MuJoCo task leaves room for mistakes."""
+    absorbing_leaf: bool = True
+    """Open; with the parent action only (the shaky-hands experiment). f-IRL's fixed-horizon
+    convention, which the paper keeps for MuJoCo: every episode, the expert's and the
+    learner's, runs the whole ``horizon``, and a leaf is an absorbing state (every action stays
+    there) whose learned reward counts on every remaining step. It changes no true return
+    (leaves pay 0). With ``False`` a leaf ends the episode, and at alpha = 1 finishing then
+    forfeits the entropy bonus of the remaining steps: under their own learned reward the IRL
+    learners' soft-optimal choice at the last path node is to climb back up rather than take
+    the last leftmost action (``diagnostics/shaky_hands.py`` measures it; the hard optimum goes
+    down), an artefact of the termination, not of the method."""
     parent_return: str = field(default="deepest", metadata={"choices": PARENT_RETURNS})
     """Open. The true return under the parent action: ``deepest`` pays each leftmost-path
     level's reward once per episode, which equals the deepest path level reached (the return of

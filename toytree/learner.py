@@ -31,7 +31,12 @@ from toytree.tree import LEFTMOST, TreeMDP
 
 def make_tree(config: ToyConfig) -> TreeMDP:
     return TreeMDP(
-        config.branching, config.depth, config.shaky, config.parent_action, config.horizon
+        config.branching,
+        config.depth,
+        config.shaky,
+        config.parent_action,
+        config.horizon,
+        config.absorbing_leaf and config.parent_action,  # the plain tree has no horizon to fill
     )
 
 
@@ -129,17 +134,19 @@ class LaneLearner:
         lr = np.full(self.n_lanes, c.policy_lr) if policy_lrs is None else policy_lrs
         self.policy_lr = np.asarray(lr, dtype=np.float64)
         self.tables = Tables(
-            self.n_lanes, self.mdp.n_internal, self.mdp.n_actions, c.init_q, c.init_reward
+            self.n_lanes, self.mdp.n_states, self.mdp.n_actions, c.init_q, c.init_reward
         )
         demo = self.mdp.expert_demo()
         lanes = np.arange(self.n_lanes)[:, None]
         self.expert_state = self.tables.add(self.tables.keys(lanes, demo.node[None, :]))
-        expert = np.zeros((self.n_lanes, self.mdp.depth, 4), dtype=np.int64)
+        expert = np.zeros((self.n_lanes, len(demo.node), 4), dtype=np.int64)
         expert[..., Replay.STATE] = self.expert_state
         expert[..., Replay.ACTION] = demo.action
         expert[:, :-1, Replay.NEXT] = self.expert_state[:, 1:]
+        if self.mdp.absorbing_leaf:  # the last step stays at the leaf, and is no termination
+            expert[:, -1, Replay.NEXT] = self.expert_state[:, -1]
         expert[..., Replay.DONE] = demo.done
-        self.replay = Replay(expert, c.rollouts * self.mdp.depth * 64)
+        self.replay = Replay(expert, c.rollouts * len(demo.node) * 64)
         fraction = {"maxentirl": 0.0, "bc": 1.0}
         self.n_expert = np.array(
             [

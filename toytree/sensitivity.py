@@ -28,6 +28,11 @@ VARIANTS: tuple[tuple[str, str, dict], ...] = (
     ("batch size 300", "all", {"batch_size": 300}),
     ("half the iteration budget (the reference curves, cut)", "cut", {}),
     ("twice the iteration budget", "all", {"iterations": "x2"}),
+    (
+        "shaky hands: a leaf ends the episode (no absorbing leaf)",
+        "shaky",
+        {"absorbing_leaf": False},
+    ),
     ("shaky hands: return = final path level", "shaky", {"parent_return": "final"}),
     ("shaky hands: gamma = 1 (as the plain toy)", "shaky", {"gamma": 1.0}),
     ("shaky hands: gamma = 0.99", "shaky", {"gamma": 0.99}),

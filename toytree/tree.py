@@ -75,9 +75,16 @@ class TreeMDP:
         shaky: float = 0.0,
         parent_action: bool = False,
         horizon: int | None = None,
+        absorbing_leaf: bool = False,
     ) -> None:
         horizon = 2 * depth if horizon is None else horizon
         check_tree_knobs(branching, depth, shaky, horizon)
+        if absorbing_leaf and not parent_action:
+            raise ConfigError(
+                "absorbing-leaf needs the parent action (without it every "
+                "episode reaches a leaf after depth steps)"
+            )
+        self.absorbing_leaf = absorbing_leaf
         self.branching = branching
         self.depth = depth
         self.shaky = shaky
@@ -90,6 +97,8 @@ class TreeMDP:
         )
         self.n_internal = int(self.first_node[depth])  # nodes with actions; leaves have none
         self.n_nodes = int(self.first_node[depth + 1])
+        # the nodes that have table rows: with an absorbing leaf the leaves act too
+        self.n_states = self.n_nodes if absorbing_leaf else self.n_internal
         self._node = 0
         self._deepest = 0
         self._t = 0
@@ -118,7 +127,10 @@ class TreeMDP:
         if not self.parent_action:
             return child
         parent = np.maximum(nodes - 1, 0) // self.branching  # the root's parent is the root
-        return np.where(actions == self.branching, parent, child)
+        moved = np.where(actions == self.branching, parent, child)
+        if self.absorbing_leaf:  # every action at a leaf stays there
+            return np.where(np.asarray(nodes) >= self.n_internal, nodes, moved)
+        return moved
 
     def executed_action(self, chosen: np.ndarray, u_slip: np.ndarray, u_action: np.ndarray):
         """Shaky hands: with probability ``shaky`` the chosen action is replaced by a uniform one.
@@ -139,21 +151,29 @@ class TreeMDP:
         levels = self.level(nodes)
         on_path = nodes == self.first_node[levels]
         rewarded = on_path & (np.asarray(actions) == LEFTMOST) & (levels >= deepest)
+        rewarded &= levels < self.depth  # an absorbing leaf pays no true reward
         next_deepest = np.where(rewarded, levels + 1, deepest)
         terminated = next_nodes >= self.n_internal
+        if self.absorbing_leaf:  # the episode runs on to the horizon
+            terminated = np.zeros_like(terminated)
         return next_nodes, rewarded.astype(np.float64), terminated, next_deepest
 
     def expert_demo(self) -> ExpertDemo:
-        """The expert's clean walk down the leftmost path (``depth`` transitions)."""
-        nodes = self.first_node[: self.depth]
-        next_action = np.zeros(self.depth, dtype=np.int64)
-        next_action[-1] = -1
-        done = np.zeros(self.depth, dtype=bool)
-        done[-1] = True
+        """The expert's clean walk down the leftmost path (``depth`` transitions); with an
+        absorbing leaf it then stays at the leaf (action 0) until the horizon."""
+        leaf = self.first_node[self.depth]
+        stay = self.horizon - self.depth if self.absorbing_leaf else 0
+        nodes = np.concatenate([self.first_node[: self.depth], np.full(stay, leaf)])
+        n = len(nodes)
+        next_action = np.zeros(n, dtype=np.int64)
+        done = np.zeros(n, dtype=bool)
+        if not self.absorbing_leaf:
+            next_action[-1] = -1
+            done[-1] = True
         return ExpertDemo(
-            node=nodes.copy(),
-            action=np.zeros(self.depth, dtype=np.int64),
-            next_node=self.first_node[1 : self.depth + 1].copy(),
+            node=nodes,
+            action=np.zeros(n, dtype=np.int64),
+            next_node=np.concatenate([self.first_node[1 : self.depth + 1], np.full(stay, leaf)]),
             next_action=next_action,
             done=done,
         )
@@ -174,7 +194,8 @@ class TreeMDP:
         """
         if not 0 <= action < self.n_actions:
             raise ValueError(f"action must be in [0, {self.n_actions}), got {action}")
-        if self._node >= self.n_internal or self._t >= self.horizon:
+        over = self._node >= self.n_internal and not self.absorbing_leaf
+        if over or self._t >= self.horizon:
             raise RuntimeError("the episode is over: call reset()")
         executed = int(self.executed_action(np.array(action), *self._rng.random(2)))
         node, reward, terminated, deepest = self.step_batch(
