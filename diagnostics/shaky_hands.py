@@ -1,4 +1,6 @@
-"""Why the IRL learners of the shaky-hands toy do not beat BC by much: a measurement.
+"""Why the IRL learners of the shaky-hands toy barely beat BC when a leaf ends the episode
+(``ToyConfig(absorbing_leaf=False)``; the default absorbing leaf removes the effect): a
+measurement.
 
 Prints, for ERB, ERB+EQB and MaxEntIRL (seed 0, ToyConfig's shaky-hands settings), and for BC:
 1. does the learned reward pay for wandering? The learned return of the expert's path against
@@ -42,7 +44,10 @@ def best_plan(mdp, reward: np.ndarray, gamma: float) -> tuple[float, list[str]]:
 def main() -> None:
     base = ToyConfig()
     config = base.with_(
-        shaky=base.shaky_probability, parent_action=True, policy_lr=base.shaky_policy_lr
+        shaky=base.shaky_probability,
+        parent_action=True,
+        policy_lr=base.shaky_policy_lr,
+        absorbing_leaf=False,
     )
     mdp = make_tree(config)
     b, gamma = mdp.branching, config.resolved_gamma
