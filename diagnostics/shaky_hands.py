@@ -55,8 +55,8 @@ def main() -> None:
     children = np.array([b * p + 1 + a for p in path[:-1] for a in range(1, b)])
     last = path[-1]
     print(
-        f"terminal leaf, shaky {config.shaky}, parent action, horizon {mdp.horizon}, gamma {gamma:.4f}, "
-        f"eta_pi {config.policy_lr:g}, {config.iterations} iterations, seed 0"
+        f"terminal leaf, shaky {config.shaky}, parent action, horizon {mdp.horizon}, "
+        f"gamma {gamma:.4f}, eta_pi {config.policy_lr:g}, {config.iterations} iterations, seed 0"
     )
     for method in ("erb", "erb+eqb", "maxentirl", "bc"):
         result = train(config, method, 0, snapshot_iterations=(300, config.iterations))
