@@ -178,6 +178,15 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
             + "; critic-loss slope "
             + ", ".join(f"{v:+.2f}" for v in slopes)
         )
+        # the policy's log-density at expert next states, and how far expert-row values have
+        # drifted above learner-row values, over the last 5 iterations (means over seeds)
+        logp_e = np.nanmean(g.metrics["expert_logp_next"][:, -5:])
+        q_gap = np.nanmean(g.metrics["expert_q"][:, -5:] - g.metrics["learner_q"][:, -5:])
+        stability[g.method].update(logp_expert=float(logp_e), q_gap=float(q_gap))
+        print(
+            f"{'':48s} last 5 it.: log pi(a~'|s') on expert rows {logp_e:+.2f}, "
+            f"Q(expert rows) - Q(learner rows) {q_gap:+.1f}"
+        )
     reached = {m: v for m, v in stability.items() if not np.isnan(v["first"]).any()}
     never = sorted(m for m, v in stability.items() if np.isnan(v["first"]).all())
     print(f"\nEvery seed reached 90% with: {', '.join(sorted(reached)) or 'none'}.")
