@@ -168,6 +168,20 @@ def crossing_interval(det: np.ndarray, level: float) -> tuple[float, float]:
     return stats.seed_interval(len(det), crossing)
 
 
+def baseline_of(g: Group, groups: list[Group]) -> Group | None:
+    """The group of the same env and objective without bootstrapping (MaxEntIRL or f-IRL
+    alone), the reference of speed-ups and probabilities of improvement."""
+    objective = g.method.split("/")[0]
+    return next(
+        (
+            b
+            for b in groups
+            if b.env == g.env and b.bootstrap == BASELINE and b.method.split("/")[0] == objective
+        ),
+        None,
+    )
+
+
 def fmt_iters(value: float, last: int) -> str:
     return f"> {last}" if np.isnan(value) else str(int(value))
 
@@ -191,16 +205,7 @@ def table(groups: list[Group], level: float) -> list[str]:
     for g in groups:
         last = g.det.shape[1]
         ours = first_reach(g.det.mean(0), level * g.expert)
-        base = next(
-            (
-                b
-                for b in groups
-                if b.env == g.env
-                and b.bootstrap == BASELINE
-                and b.method.split("/")[0] == g.method.split("/")[0]
-            ),
-            None,
-        )
+        base = baseline_of(g, groups)
         per_seed = ", ".join(fmt_iters(first_reach(c, level * g.expert), last) for c in g.det)
         ci = "-"
         if len(g.seeds) >= MIN_SEEDS_FOR_CI:
@@ -256,16 +261,7 @@ def interval_table(groups: list[Group]) -> list[str]:
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for g in groups:
-        base = next(
-            (
-                b
-                for b in groups
-                if b.env == g.env
-                and b.bootstrap == BASELINE
-                and b.method.split("/")[0] == g.method.split("/")[0]
-            ),
-            None,
-        )
+        base = baseline_of(g, groups)
         for budget in (b for b in BUDGETS if b <= g.det.shape[1]):
             x = normalised_scores(g, budget)
             value = stats.show(stats.iqm(x), *stats.interval((x,), stats.iqm))

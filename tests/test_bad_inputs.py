@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiny_runs import ENV, TINY
 
 from mujoco_exp.cli import main
 from mujoco_exp.config import IRLConfig
@@ -24,28 +25,7 @@ from mujoco_exp.sweep import check_ray_address
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError
 
-ENV = "InvertedPendulum-v5"  # action space [-3, 3], 4 observations
 ROOT = Path(__file__).resolve().parents[1]
-TINY = [
-    "--expert-episodes",
-    "1",
-    "--iterations",
-    "1",
-    "--sac-steps",
-    "40",
-    "--random-steps",
-    "20",
-    "--batch-size",
-    "16",
-    "--hidden",
-    "16",
-    "--learner-episodes",
-    "1",
-    "--horizon",
-    "10",
-    "--eval-episodes",
-    "1",
-]
 # Replaces the per-row diagnostics' mean Q by 1e12: a critic diverging without a NaN.
 DIVERGING = (
     "import sys, mujoco_exp.irl as irl; means = irl.row_means; "

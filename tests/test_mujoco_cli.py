@@ -9,34 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiny_runs import ENV, TINY
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
 from toytree.errors import UserError
-
-ENV = "InvertedPendulum-v5"
-TINY = [
-    "--expert-episodes",
-    "1",
-    "--iterations",
-    "1",
-    "--sac-steps",
-    "40",
-    "--random-steps",
-    "20",
-    "--batch-size",
-    "16",
-    "--hidden",
-    "16",
-    "--learner-episodes",
-    "1",
-    "--horizon",
-    "10",
-    "--eval-episodes",
-    "1",
-]
 
 
 @pytest.fixture(scope="module")

@@ -29,22 +29,16 @@ class TreeEnv(gym.Env):
     ``Discrete(branching)``, or ``Discrete(branching + 1)`` with ``parent_action``.
 
     ## Arguments
-    ``branching``, ``depth``, ``shaky``, ``parent_action``, ``horizon``: as ``TreeMDP``. The
+    ``branching``, ``depth``, ``shaky``, ``parent_action``, ``horizon``, ``absorbing_leaf``:
+    keyword arguments, as ``TreeMDP``'s. The
     shaky hands draw from the env's ``np_random``, seeded by ``reset(seed=...)``.
     ``info`` holds the node's ``level`` and, after a step, the ``executed_action``.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}
 
-    def __init__(
-        self,
-        branching: int = 10,
-        depth: int = 6,
-        shaky: float = 0.0,
-        parent_action: bool = False,
-        horizon: int | None = None,
-    ) -> None:
-        self.tree = TreeMDP(branching, depth, shaky, parent_action, horizon)
+    def __init__(self, **knobs: Any) -> None:
+        self.tree = TreeMDP(**knobs)  # branching, depth, shaky, parent_action, horizon
         self.observation_space = spaces.Discrete(self.tree.n_nodes)
         self.action_space = spaces.Discrete(self.tree.n_actions)
 
