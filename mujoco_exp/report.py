@@ -367,12 +367,18 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
             if log:
                 ax.set_yscale("log")
         axes.flat[0].legend(fontsize=7)
-        fig.tight_layout()
-        path = out / f"{env}-diagnostics.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save_figure(fig, out / f"{env}-diagnostics.png"))
     return written
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write and close a report figure (closed: reports are drawn in loops)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def plot(groups: list[Group], out: Path) -> list[Path]:
@@ -399,11 +405,7 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
             ax.xaxis.get_major_locator().set_params(integer=True)
         axes[0].set_ylabel("return")
         axes[0].legend(fontsize=8)
-        fig.tight_layout()
-        path = out / f"{env}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save_figure(fig, out / f"{env}.png"))
     return written
 
 
