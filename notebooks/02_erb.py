@@ -131,12 +131,14 @@ for f in FRACTIONS:
 # the batch never holds keeps its initial value, so the toy cannot show that failure. What the
 # learner transitions still bring here shows up once the learner leaves the path, which the
 # shaky hands of notebook 4 make it do.
-#
-# The slider redraws from the cache; each redraw's time is recorded (the budget is 0.5 s):
 
-# %%
+# %% tags=["remove-cell"]
+# A self-check for whoever runs the notebook (left out of the book): redraw times, and the
+# slider put back where the text left it.
+start = fraction_panel.slider.value
 fraction_panel.slider.value = FRACTIONS[-1]
 fraction_panel.slider.value = FRACTIONS[1]
+fraction_panel.slider.value = start
 print(f"slowest redraw so far: {max(fraction_panel.redraw_seconds):.3f} s")
 
 # %% [markdown]

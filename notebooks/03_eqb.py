@@ -216,12 +216,12 @@ print(
 closest = min(maxent_gap, key=maxent_gap.get)
 print(f"MaxEntIRL ends closest to ERB at eta_pi {closest:.1e}: {maxent_gap[closest]:+.2f} behind.")
 
-# %% [markdown]
-# Redraw times of the slider so far (the budget is 0.5 s; the cache makes a redraw a plot):
-
-# %%
+# %% tags=["remove-cell"]
+# A self-check for whoever runs the notebook (left out of the book): redraw times, and the
+# slider put back where the text left it.
+start = eta_panel.slider.value
 eta_panel.slider.value = ETAS[-1]
-eta_panel.slider.value = ETAS[0]
+eta_panel.slider.value = start
 print(f"{len(eta_panel.redraw_seconds)} redraws, slowest {max(eta_panel.redraw_seconds):.3f} s")
 
 # %% [markdown]

@@ -186,8 +186,14 @@ shaky_panel
 for p in SHAKY:
     finals = {m: course_curves.curves(shaky_config(p), m, SEEDS)[:, -1].mean() for m in METHODS}
     print(f"shaky {p:.1f}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items()))
+
+# %% tags=["remove-cell"]
+# A self-check for whoever runs the notebook (left out of the book): redraw times, and the
+# slider put back where the text left it.
+start = shaky_panel.slider.value
 shaky_panel.slider.value = SHAKY[-1]
 shaky_panel.slider.value = SHAKY[0]
+shaky_panel.slider.value = start
 print(f"slowest redraw: {max(shaky_panel.redraw_seconds):.3f} s")
 
 # %% [markdown]

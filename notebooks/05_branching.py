@@ -107,9 +107,12 @@ for method in ("erb", "erb+eqb"):
         + (" -> grows with b" if grows else " -> does not grow steadily with b")
     )
 
-# %%
+# %% tags=["remove-cell"]
+# A self-check for whoever runs the notebook (left out of the book): redraw times, and the
+# slider put back where the text left it.
+start = branching_panel.slider.value
 branching_panel.slider.value = BRANCHINGS[0]
-branching_panel.slider.value = BRANCHINGS[-1]
+branching_panel.slider.value = start
 print(f"slowest redraw: {max(branching_panel.redraw_seconds):.3f} s")
 
 # %% [markdown]

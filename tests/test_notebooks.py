@@ -39,6 +39,7 @@ PROBES = {
         "config": "dataclasses.asdict(base)",
         "seeds": "SEEDS",
         "redraws": "len(fraction_panel.redraw_seconds)",
+        "fraction_value": "fraction_panel.slider.value",
     },
     "03_eqb": {
         "worst": "worst",
@@ -177,7 +178,11 @@ def test_notebook_2_erb_at_fraction_zero_is_maxentirl_and_numbers_are_the_packag
     curves = learning_curves(config, "erb", range(probe["seeds"]))
     assert probe["erb_final_half"] == pytest.approx(curves[:, -1].mean(), abs=0, rel=1e-12)
     assert 0 < probe["erb_final_half"] <= expert_return(config)
-    assert probe["redraws"] == 3  # the first drawing and the two slider moves of the notebook
+    # the first drawing, then one per change of value: to the last fraction, to the second, and
+    # back to where the text left the slider (0.5)
+    path = [0.5, probe["fractions"][-1], probe["fractions"][1], 0.5]
+    assert probe["redraws"] == 1 + sum(a != b for a, b in zip(path, path[1:], strict=False))
+    assert probe["fraction_value"] == 0.5
 
 
 def test_notebook_3_eqb_closed_form_equals_brute_force_and_slider_redraws():

@@ -110,8 +110,10 @@ class SliderPanel:
         png = base64.b64encode(self.image.value).decode("ascii")
         bundle["image/png"] = png
         bundle["text/html"] = (
-            f"<div class='course-slider-panel-static'><img alt='figure' "
-            f"src='data:image/png;base64,{png}'/>{self.caption.value}</div>"
+            f"<div class='course-slider-panel-static'><p><em>A static picture of the slider's "
+            f"starting position ({self.slider.description} = {self.slider.value}). To move "
+            f"the slider, run this notebook: <code>jupyter lab notebooks/</code>.</em></p>"
+            f"<img alt='figure' src='data:image/png;base64,{png}'/>{self.caption.value}</div>"
         )
         return bundle
 
