@@ -4,7 +4,8 @@
 # writes DIR/NAME/seedSEED, where DIR is the queue's folder. The defaults are MaxEntIRL + ERB +
 # EQB on Hopper-v5 with the shipped expert; FLAGS come last, so they override any of them
 # (--env, --demos, --bootstrap, --objective, --iterations). Every run resumes where it
-# stopped, so running the queue again continues it (finished runs return at once).
+# stopped, so running the queue again continues it; a run whose metrics.csv already holds all
+# its iterations is skipped (committed runs carry no checkpoint, so it would start over).
 # Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS]   (ITERATIONS default 20)
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -14,7 +15,13 @@ lane() {  # lane index
   local k=0
   grep -v '^#' "$queue" | while read -r name seed flags; do
     [[ -z $name ]] && continue
-    if (( k % 2 == $1 )); then
+    n=$iters
+    [[ " $flags " =~ " --iterations "([0-9]+)" " ]] && n=${BASH_REMATCH[1]}
+    metrics="$dir/$name/seed$seed/metrics.csv"
+    rows=0
+    [[ -f $metrics ]] && rows=$(( $(wc -l < "$metrics") - 1 ))
+    # A finished run is committed without its checkpoint; rerunning it would start it over.
+    if (( k % 2 == $1 && rows < n )); then
       nice -n 10 taskset -c "$1" python -m mujoco_exp irl --env Hopper-v5 \
         --demos experts/Hopper-v5/demos.npz --objective maxentirl --bootstrap erb+eqb \
         --seed "$seed" --iterations "$iters" --eval-episodes 10 $flags \
