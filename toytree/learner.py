@@ -301,7 +301,9 @@ class LaneLearner:
         sa = state * n_actions + action
         eqb = self.eqb_slot is not None
         use_eqb = self.eqb_slot & (done == 0) if eqb else None
-        logp_expert = logp_flat[inverse * n_actions + LEFTMOST] if eqb else None
+        logp_expert = None  # log pi(a'_E|s'): only the entropy-kept value reads it
+        if eqb and c.eqb_value == "entropy-kept":
+            logp_expert = logp_flat[inverse * n_actions + LEFTMOST]
         if eqb and c.eqb_without_next_action:
             use_eqb = np.zeros_like(use_eqb)
         target = updates.critic_targets(
