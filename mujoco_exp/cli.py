@@ -1,4 +1,4 @@
-"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|demo ...``.
+"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|headline|demo ...``.
 
 Every bad input ends with one line on stderr and exit code 2 (no traceback); a bug shows its
 traceback (``toytree.configcli.run_cli``, the policy of ``python -m toytree`` too).
@@ -86,6 +86,12 @@ def _report(args: argparse.Namespace) -> None:
     print(report(args.runs, args.out, args.expert_return, args.iterations))
 
 
+def _headline(args: argparse.Namespace) -> None:
+    from mujoco_exp.headline import headline
+
+    print(headline(args.studies))
+
+
 def _demo(args: argparse.Namespace) -> None:
     from mujoco_exp.demo import print_status, run_demo
 
@@ -149,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="read only each run's first N iterations (compare at a common budget)",
     )
     p.set_defaults(func=_report)
+    p = sub.add_parser("headline", help="one table of every task, beside the paper's numbers")
+    p.add_argument("studies", nargs="+", help="study folders (or run folders) to tabulate")
+    p.set_defaults(func=_headline)
     p = sub.add_parser("demo", help="live lecture demo: none vs erb+eqb side by side")
     add_arguments(p, DemoConfig)
     p.set_defaults(func=_demo)

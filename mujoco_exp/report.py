@@ -40,6 +40,7 @@ class Group:
     stoch: np.ndarray
     expert: float
     metrics: dict[str, np.ndarray]  # every other numeric metrics.csv column; NaN where absent
+    setting: tuple[str, ...] = ()  # ``setting_tags`` of its runs
 
 
 def find_runs(paths: list[str]) -> list[Path]:
@@ -58,10 +59,23 @@ def find_runs(paths: list[str]) -> list[Path]:
     return runs
 
 
+def setting_tags(config: dict) -> list[str]:
+    """The options of a run that change its inner loop whatever the bootstrap (a frozen reward,
+    SAC's automatic temperature, the reward net): a method is compared with a baseline of the
+    same setting. A config without ``reward_net`` predates that option and used ``mlp``."""
+    tags = []
+    if config.get("freeze_reward"):
+        tags.append("frozen r")
+    if config.get("auto_alpha"):
+        tags.append("auto alpha")
+    if config.get("reward_net", "mlp") != "firl":
+        tags.append(f"r(s) {config.get('reward_net', 'mlp')}")
+    return tags
+
+
 def method_name(config: dict) -> str:
     """objective/bootstrap, then every option that differs from the paper's method: ``@F``
-    for an ERB fraction, ``[...]`` for EQB ablations, temperature and reward-net options.
-    A config without ``reward_net`` predates that option and used the plain ``mlp`` net."""
+    for an ERB fraction, ``[...]`` for EQB ablations, then the ``setting_tags``."""
     name = f"{config['objective']}/{config['bootstrap']}"
     if config["bootstrap"] != "none" and config["expert_fraction"] != 0.5:
         name += f"@{config['expert_fraction']:g}"
@@ -73,12 +87,7 @@ def method_name(config: dict) -> str:
             changes.append(f"alpha_E={config['alpha_expert']:g}")
         if config.get("eqb_without_next_action"):
             changes.append("no a'_E")
-    if config.get("freeze_reward"):
-        changes.append("frozen r")
-    if config.get("auto_alpha"):
-        changes.append("auto alpha")
-    if config.get("reward_net", "mlp") != "firl":
-        changes.append(f"r(s) {config.get('reward_net', 'mlp')}")
+    changes += setting_tags(config)
     return name + (f" [{', '.join(changes)}]" if changes else "")
 
 
@@ -138,6 +147,7 @@ def load_groups(
                 curves.pop("stoch_return_mean"),
                 expert,
                 curves,
+                tuple(setting_tags(first_config)),
             )
         )
     return groups
@@ -169,14 +179,17 @@ def crossing_interval(det: np.ndarray, level: float) -> tuple[float, float]:
 
 
 def baseline_of(g: Group, groups: list[Group]) -> Group | None:
-    """The group of the same env and objective without bootstrapping (MaxEntIRL or f-IRL
-    alone), the reference of speed-ups and probabilities of improvement."""
+    """The group of the same env, objective and setting without bootstrapping (MaxEntIRL or
+    f-IRL alone), the reference of speed-ups and probabilities of improvement."""
     objective = g.method.split("/")[0]
     return next(
         (
             b
             for b in groups
-            if b.env == g.env and b.bootstrap == BASELINE and b.method.split("/")[0] == objective
+            if b.env == g.env
+            and b.bootstrap == BASELINE
+            and b.method.split("/")[0] == objective
+            and b.setting == g.setting
         ),
         None,
     )

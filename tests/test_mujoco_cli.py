@@ -1,4 +1,4 @@
-"""Bad inputs end with one line and exit code 2; ``report`` on synthetic metrics."""
+"""Bad inputs end with one line and exit code 2; ``report`` and ``headline`` on synthetic runs."""
 
 import csv
 import dataclasses
@@ -13,6 +13,7 @@ from tiny_runs import ENV, TINY
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
+from mujoco_exp.headline import headline_table
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
 from toytree.errors import UserError
@@ -268,3 +269,34 @@ def test_demo_refuses_a_finished_out_and_fresh_starts_it_again(tmp_path, capsys)
         run_demo(dataclasses.replace(config, fresh=True))
     assert (tmp_path / "keep.txt").read_text() == "mine"
     assert not any((Path(t.out) / "checkpoint.pt").exists() for t in demo_tasks(config))
+
+
+def test_headline_table_beside_the_papers_numbers(tmp_path):
+    x = np.arange(1, 9)
+    for seed, offset in enumerate([-5, 0, 5]):  # as above: none's mean 10 i, erb+eqb's 30 i
+        synthetic_run(tmp_path, "none", seed, list(10 * x + offset), env="Hopper-v5")
+        synthetic_run(tmp_path, "erb+eqb", seed, list(30 * x + offset), env="Hopper-v5")
+    # an old run of the plain ReLU reward net is its own method, and none's runs are not its
+    # baseline
+    synthetic_run(tmp_path, "erb+eqb", 0, list(30 * x), env="Hopper-v5", reward_net="mlp")
+    synthetic_run(tmp_path, "none", 0, list(10 * x), env="Walker2d-v5", objective="js")
+    lines = headline_table(load_groups([str(tmp_path)], expert_override=100.0))
+    assert lines[0].startswith("| task | method | seeds | iterations run | 50% ours (per seed)")
+    # 70%: none at 7 (per seed 8, 7, 7); the paper's 126; 90% never in 8 iterations, paper > 200
+    assert lines[2] == (
+        "| Hopper-v5 | MaxEntIRL | 3 | 8 | 5 (6, 5, 5) | 84 | 7 (8, 7, 7) | 126 | "
+        "> 8 (all > 8) | > 200 | - | 60% (55%, 60%, 65%) | 100 (3498) |"
+    )
+    # erb+eqb: 70% at 3 (30 i - 5 >= 70 at i = 3, per seed 3, 3, 3); 7 / 3 = 2.33x; the
+    # paper's 126 / 7 = 18.00x
+    assert lines[3] == (
+        "| Hopper-v5 | MaxEntIRL + ERB + EQB | 3 | 8 | 2 (2, 2, 2) | 4 | 3 (3, 3, 3) | 7 | "
+        "3 (4, 3, 3) | 19 | 2.33x (paper 18.00x) | 180% (175%, 180%, 185%) | 100 (3498) |"
+    )
+    assert lines[4].startswith("| Hopper-v5 | MaxEntIRL + ERB + EQB [r(s) mlp] | 1 | 8 |")
+    assert lines[4].endswith("| 3 (3) | - | 3 (3) | - | - | 180% (180%) | 100 (3498) |")
+    # the paper has no f-IRL table: no paper cells
+    assert lines[5] == (
+        "| Walker2d-v5 | f-IRL JS | 1 | 8 | 5 (5) | - | 7 (7) | - | > 8 (> 8) | - | - | "
+        "60% (60%) | 100 (5284) |"
+    )
