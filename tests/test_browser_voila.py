@@ -1,5 +1,7 @@
-"""Notebook 3 served by Voila on 127.0.0.1, in Debian's Chromium: dragging the eta_pi slider
-redraws the plot (a new image, and the caption's numbers for the new eta_pi)."""
+"""The notebooks served by Voila on 127.0.0.1 (the course's lecture mode), in Debian's Chromium:
+dragging notebook 3's eta_pi slider redraws the plot (a new image, and the caption's numbers for
+the new eta_pi), and on a 1280 x 720 screen every slider panel shows its slider, its figure at
+full sharpness and its caption at once."""
 
 from __future__ import annotations
 
@@ -8,12 +10,15 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import pytest
 from course_build import ROOT, launch_chromium
 from playwright.sync_api import sync_playwright
 
 PANEL = ".course-slider-panel"
+CAPTION = f"{PANEL} .course-panel-caption .widget-html-content"
 
 
 def free_port() -> int:
@@ -36,15 +41,17 @@ def wait_until_listening(port: int, server: subprocess.Popen, timeout: float = 6
     pytest.fail("voila did not start listening in time")
 
 
-def test_moving_the_eta_slider_in_voila_redraws_the_plot():
+@contextmanager
+def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
+    """A Chromium page showing ``notebooks/NOTEBOOK`` served by Voila in smoke mode, once its
+    first slider panel's image is there."""
     port = free_port()
-    url = f"http://127.0.0.1:{port}/"
     server = subprocess.Popen(
         [
             sys.executable,
             "-m",
             "voila",
-            str(ROOT / "notebooks" / "03_eqb.ipynb"),
+            str(ROOT / "notebooks" / notebook),
             f"--port={port}",
             "--no-browser",
             "--Voila.ip=127.0.0.1",
@@ -59,36 +66,95 @@ def test_moving_the_eta_slider_in_voila_redraws_the_plot():
         wait_until_listening(port, server)
         with sync_playwright() as playwright:
             browser = launch_chromium(playwright)
-            page = browser.new_page()
-            page.goto(url, timeout=180_000)
+            page = browser.new_page(viewport=viewport)
+            page.goto(f"http://127.0.0.1:{port}/", timeout=180_000)
             page.wait_for_selector(f"{PANEL} img", timeout=180_000)
-            caption = page.locator(f"{PANEL} .widget-html-content")
-            before_src = page.get_attribute(f"{PANEL} img", "src")
-            before_caption = caption.inner_text()
-            assert page.locator(f"{PANEL} .widget-readout").inner_text().strip() == "1.0e-4"
-
-            # drag the handle to the right end of the track, as a lecturer would
-            page.locator(f"{PANEL} .noUi-handle").scroll_into_view_if_needed()
-            handle = page.locator(f"{PANEL} .noUi-handle").bounding_box()
-            track = page.locator(f"{PANEL} .noUi-base").bounding_box()
-            y = handle["y"] + handle["height"] / 2
-            page.mouse.move(handle["x"] + handle["width"] / 2, y)
-            page.mouse.down()
-            page.mouse.move(track["x"] + track["width"] + 20, y, steps=10)
-            start = time.monotonic()
-            page.mouse.up()
-            page.wait_for_function(
-                "([sel, old]) => document.querySelector(sel).innerText !== old",
-                arg=[f"{PANEL} .widget-html-content", before_caption],
-                timeout=30_000,
-            )
-            print(f"browser redraw after release: {time.monotonic() - start:.2f} s")
-
-            assert page.locator(f"{PANEL} .widget-readout").inner_text().strip() == "1.0e-2"
-            assert page.get_attribute(f"{PANEL} img", "src") != before_src
             page.wait_for_function(f"() => document.querySelector('{PANEL} img').naturalWidth > 0")
-            assert "erb+eqb" in caption.inner_text()
+            yield page
             browser.close()
     finally:
         server.terminate()
         server.wait(timeout=30)
+
+
+def test_moving_the_eta_slider_in_voila_redraws_the_plot():
+    with voila_page("03_eqb.ipynb") as page:
+        caption = page.locator(CAPTION)
+        before_src = page.get_attribute(f"{PANEL} img", "src")
+        before_caption = caption.inner_text()
+        assert page.locator(f"{PANEL} .widget-readout").inner_text().strip() == "1.0e-4"
+
+        # drag the handle to the right end of the track, as a lecturer would
+        page.locator(f"{PANEL} .noUi-handle").scroll_into_view_if_needed()
+        handle = page.locator(f"{PANEL} .noUi-handle").bounding_box()
+        track = page.locator(f"{PANEL} .noUi-base").bounding_box()
+        y = handle["y"] + handle["height"] / 2
+        page.mouse.move(handle["x"] + handle["width"] / 2, y)
+        page.mouse.down()
+        page.mouse.move(track["x"] + track["width"] + 20, y, steps=10)
+        start = time.monotonic()
+        page.mouse.up()
+        page.wait_for_function(
+            "([sel, old]) => document.querySelector(sel).innerText !== old",
+            arg=[CAPTION, before_caption],
+            timeout=30_000,
+        )
+        print(f"browser redraw after release: {time.monotonic() - start:.2f} s")
+
+        assert page.locator(f"{PANEL} .widget-readout").inner_text().strip() == "1.0e-2"
+        assert page.get_attribute(f"{PANEL} img", "src") != before_src
+        page.wait_for_function(f"() => document.querySelector('{PANEL} img').naturalWidth > 0")
+        assert "erb+eqb" in caption.inner_text()
+
+
+# What a lecturer sees of each panel once it is scrolled to the top of a 1280 x 720 screen.
+PANEL_GEOMETRY = """(panel) => {
+    panel.scrollIntoView({block: "start"});
+    const box = (el) => { const r = el.getBoundingClientRect();
+        return {top: r.top, bottom: r.bottom, left: r.left, right: r.right}; };
+    const img = panel.querySelector("img");
+    const label = panel.querySelector(".widget-slider .widget-label");
+    const cell = panel.querySelector(".course-panel-caption td");
+    return {
+        slider: box(panel.querySelector(".widget-slider")),
+        image: box(img),
+        caption: box(panel.querySelector(".course-panel-caption")),
+        natural_width: img.naturalWidth,
+        shown_width: img.clientWidth,
+        label_text: label.innerText,
+        label_cut: label.scrollWidth > label.clientWidth,
+        cell_border: cell ? getComputedStyle(cell).borderTopWidth : null,
+        stderr_outputs: document.querySelectorAll(
+            "[data-mime-type='application/vnd.jupyter.stderr']").length,
+    };
+}"""
+SLIDER_LABELS = {
+    "01_irl_on_a_tree.ipynb": "iteration",
+    "02_erb.ipynb": "expert fraction",
+    "03_eqb.ipynb": "eta_pi",
+    "04_shaky_hands.ipynb": "shaky",
+    "05_branching.ipynb": "branching",
+}
+
+
+@pytest.mark.parametrize("notebook", sorted(SLIDER_LABELS))
+def test_each_panel_fits_a_720p_screen_sharp_and_whole(notebook):
+    from toytree.course import DISPLAY_DPI
+    from toytree.plots import PANEL_FIGSIZE
+
+    with voila_page(notebook, viewport={"width": 1280, "height": 720}) as page:
+        panels = page.locator(PANEL)
+        assert panels.count() >= 1
+        for k in range(panels.count()):
+            seen = panels.nth(k).evaluate(PANEL_GEOMETRY)
+            for part in ("slider", "image", "caption"):
+                box = seen[part]
+                assert 0 <= box["top"] and box["bottom"] <= 720, (part, box)
+                assert 0 <= box["left"] and box["right"] <= 1280, (part, box)
+            # drawn at 150 dpi and never enlarged: one figure pixel per screen pixel at most
+            assert seen["natural_width"] == round(PANEL_FIGSIZE[0] * DISPLAY_DPI)
+            assert seen["shown_width"] <= seen["natural_width"]
+            assert seen["label_text"].strip() == SLIDER_LABELS[notebook]
+            assert not seen["label_cut"]
+            assert seen["cell_border"] not in (None, "0px")
+            assert seen["stderr_outputs"] == 0

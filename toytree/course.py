@@ -41,7 +41,20 @@ def sized(full: Any, smoke: Any) -> Any:
     return smoke if smoke_mode() else full
 
 
-def figure_png(fig: Figure, dpi: int = 90) -> bytes:
+# Figures are drawn at this many pixels per inch and shown one figure pixel per screen pixel:
+# a panel figure (``plots.PANEL_FIGSIZE``) is 1200 x 465 pixels, sharp on a 1280 x 720
+# projector, and its 10-point text is 21 pixels high.
+DISPLAY_DPI = 150
+
+# Larger slider text and a bordered caption table, for the back row of a lecture hall.
+PANEL_CSS = """<style>
+.course-slider-panel .widget-label, .course-slider-panel .widget-readout { font-size: 18px; }
+.course-panel-caption table { border-collapse: collapse; margin-top: 4px; font-size: 15px; }
+.course-panel-caption th, .course-panel-caption td { border: 1px solid #777; padding: 2px 8px; }
+</style>"""
+
+
+def figure_png(fig: Figure, dpi: int = DISPLAY_DPI) -> bytes:
     """The figure as PNG bytes (figures here are plain ``Figure`` objects, outside pyplot, so
     no backend is involved and nothing is left open)."""
     buffer = io.BytesIO()
@@ -49,20 +62,50 @@ def figure_png(fig: Figure, dpi: int = 90) -> bytes:
     return buffer.getvalue()
 
 
+def figure_width_px(fig: Figure, dpi: int = DISPLAY_DPI) -> int:
+    """The width in pixels of ``figure_png(fig, dpi)``, the width it is shown at."""
+    return int(round(fig.get_figwidth() * dpi))
+
+
 def show(fig: Figure) -> Any:
-    """Display a figure as a PNG in a notebook (the same picture the book and tests see)."""
+    """Display a figure as a PNG in a notebook (the same picture the book and tests see), one
+    figure pixel per screen pixel (narrower screens shrink it; none enlarges it)."""
     from IPython.display import Image
 
-    return Image(figure_png(fig))
+    return Image(figure_png(fig), width=figure_width_px(fig))
+
+
+def in_notebook_kernel() -> bool:
+    """True inside a Jupyter kernel (JupyterLab, Voila, nbclient), False in a plain script."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    return getattr(get_ipython(), "kernel", None) is not None
 
 
 def precompute(values: Sequence[Any], compute: Callable[[Any], Any]) -> None:
     """Run ``compute`` (a cached function) once for each slider position, with a progress bar,
-    so that moving the slider later only plots."""
-    from tqdm import tqdm  # the text bar: it goes to stderr, which the book leaves out
+    so that moving the slider later only plots.
 
-    for value in tqdm(values, desc="precomputing slider positions", leave=False):
+    In a notebook the bar is a widget that is replaced by an empty output when it is done: a
+    text bar would go to stderr, which JupyterLab shows as a pink box that looks like an error.
+    """
+    description = "precomputing slider positions"
+    if not in_notebook_kernel():
+        from tqdm import tqdm
+
+        for value in tqdm(values, desc=description, leave=False):
+            compute(value)
+        return
+    from IPython.display import display
+    from tqdm.notebook import tqdm as notebook_tqdm
+
+    bar = notebook_tqdm(values, desc=description, leave=False, display=False)
+    handle = display(bar.container, display_id=True)
+    for value in bar:
         compute(value)
+    handle.update({"text/plain": ""}, raw=True)
 
 
 Drawing = tuple[Figure, str]  # a figure and an HTML caption with the numbers behind it
@@ -85,11 +128,16 @@ class SliderPanel:
 
         self.slider = slider
         self.slider.continuous_update = False
+        self.slider.style.description_width = "initial"  # the whole label, never "expert fra..."
+        self.slider.layout.width = "min(100%, 900px)"
         self.draw = draw
         self.redraw_seconds: list[float] = []
         self.image = widgets.Image(format="png")
+        self.image.layout.max_width = "100%"
         self.caption = widgets.HTML()
-        self.widget = widgets.VBox([self.slider, self.image, self.caption])
+        self.caption.add_class("course-panel-caption")
+        style = widgets.HTML(PANEL_CSS)
+        self.widget = widgets.VBox([style, self.slider, self.image, self.caption])
         self.widget.add_class("course-slider-panel")
         self.slider.observe(self._on_change, names="value")
         self.redraw()
@@ -99,6 +147,7 @@ class SliderPanel:
         start = time.perf_counter()
         fig, caption = self.draw(self.slider.value)
         self.image.value = figure_png(fig)
+        self.image.layout.width = f"{figure_width_px(fig)}px"
         self.caption.value = caption
         self.redraw_seconds.append(time.perf_counter() - start)
 
@@ -113,7 +162,9 @@ class SliderPanel:
             f"<div class='course-slider-panel-static'><p><em>A static picture of the slider's "
             f"starting position ({self.slider.description} = {self.slider.value}). To move "
             f"the slider, run this notebook: <code>jupyter lab notebooks/</code>.</em></p>"
-            f"<img alt='figure' src='data:image/png;base64,{png}'/>{self.caption.value}</div>"
+            f"{PANEL_CSS}<img alt='figure' src='data:image/png;base64,{png}'"
+            f" style='max-width: 100%; width: {self.image.layout.width}'/>"
+            f"<div class='course-panel-caption'>{self.caption.value}</div></div>"
         )
         return bundle
 

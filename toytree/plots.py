@@ -24,6 +24,9 @@ if TYPE_CHECKING:  # annotations only: the figures do not need the notebook runt
 
 COLORS = {"maxentirl": "tab:blue", "erb": "tab:orange", "erb+eqb": "tab:green", "bc": "tab:red"}
 LABELS = {"maxentirl": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB", "bc": "BC"}
+# A slider panel's figure, in inches: with the slider and the caption table it fits one
+# 1280 x 720 screen at ``course.DISPLAY_DPI``.
+PANEL_FIGSIZE = (8.0, 3.1)
 
 
 def band(ax, curves: np.ndarray, method: str) -> None:
@@ -98,8 +101,8 @@ def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, titl
 
 def curves_drawing(curve_sets: dict[str, np.ndarray], expert: float, title: str) -> Drawing:
     """The curves of several methods (see ``plot_curves``) and their summary table."""
-    fig = Figure(figsize=(7, 3.8))
-    fig.subplots_adjust(left=0.09, right=0.97, bottom=0.13, top=0.91)
+    fig = Figure(figsize=PANEL_FIGSIZE)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.9)
     plot_curves(fig.subplots(), curve_sets, expert, title)
     return fig, course_curves.curves_summary(curve_sets, expert)
 
@@ -146,6 +149,9 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
 # --------------------------------------------------------------------------------------------
 
 FULL_TREE_MAX_LEAVES = 243  # up to 3**5 leaves the whole tree is drawn; beyond, the spine
+# Pale for low values, dark blue for high ones: the edges that matter stand out on white (a
+# colormap ending in yellow, such as viridis, hides them on a projector).
+HIGH_IS_DARK = "YlGnBu"
 
 
 def tree_edges(mdp: TreeMDP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -187,12 +193,12 @@ def tree_picture(
     parent, action, parent_xy, child_xy = tree_edges(mdp)
     if colour_by == "policy":
         values = snapshot.policy(parent)[np.arange(len(parent)), action]
-        cmap, vmin, vmax, label = "viridis", 0.0, 1.0, "$\\pi(a|s)$"
+        cmap, vmin, vmax, label = HIGH_IS_DARK, 0.0, 1.0, "$\\pi(a|s)$"
         widths = 0.6 + 4.0 * values
     elif colour_by == "q":
         values = snapshot.values("q", parent)[np.arange(len(parent)), action]
         vmin, vmax = float(min(values.min(), 0.0)), float(max(values.max(), 1.0))
-        cmap, label = "magma", "$Q(s,a)$"
+        cmap, label = HIGH_IS_DARK, "$Q(s,a)$"
         widths = np.full(len(values), 2.0)
     else:
         raise ValueError(f"colour_by must be 'policy' or 'q', got {colour_by!r}")
@@ -229,8 +235,8 @@ def learning_tree_drawing(
 ) -> Drawing:
     """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``) beside its
     true-return curve, with the leftmost-action probabilities along the path as the caption."""
-    fig = Figure(figsize=(11, 3.8))
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.13, top=0.91, wspace=0.2)
+    fig = Figure(figsize=PANEL_FIGSIZE)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.9, wspace=0.25)
     tree_ax, curve_ax = fig.subplots(1, 2, width_ratios=[1.6, 1])
     snapshot = result.snapshots[iteration]
     tree_picture(mdp, snapshot, colour_by, ax=tree_ax)
@@ -243,6 +249,10 @@ def learning_tree_drawing(
     curve_ax.set_title(f"return {result.returns[iteration]:.2f} at iteration {iteration}")
     curve_ax.legend(fontsize=8)
     pi_left = snapshot.policy(mdp.first_node[: mdp.depth])[:, 0]
-    probabilities = ", ".join(f"{p:.2f}" for p in pi_left)
-    caption = f"&pi;(leftmost | path node), level 0 to {mdp.depth - 1}: {probabilities}"
+    levels = "".join(f"<td>{k}</td>" for k in range(mdp.depth))
+    probabilities = "".join(f"<td>{p:.2f}</td>" for p in pi_left)
+    caption = (
+        f"<table class='course-path-policy'><tr><th>level of the path node</th>{levels}</tr>"
+        f"<tr><th>&pi;(leftmost action | path node)</th>{probabilities}</tr></table>"
+    )
     return fig, caption
