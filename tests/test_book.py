@@ -89,7 +89,9 @@ def test_no_control_characters_in_any_source():
 def test_book_leaves_out_the_self_checks_and_says_its_sliders_are_static():
     html = built_book_html()
     chapters = {p.stem: p.read_text() for p in (html / "notebooks").glob("0*.html")}
-    assert len(chapters) == 6
+    assert sorted(chapters) == sorted(
+        page.removeprefix("notebooks/") for page in chapter_pages() if page.startswith("notebooks/")
+    )
     for name, text in chapters.items():
         assert "slowest redraw" not in text and "redraws, slowest" not in text, name
     for name in ("02_erb", "03_eqb", "04_shaky_hands", "05_branching"):

@@ -75,6 +75,22 @@ PROBES = {
         "live_iterations": "LIVE_ITERATIONS",
         "stability": "stability",
     },
+    "07_paper_reproduced": {
+        "grid": "{f'{b},{lr!r},{m}': {k: v.tolist() for k, v in cell[m].items()}"
+        " for (b, lr), cell in grid.items() for m in cell}",
+        "plateaus": "{m: v.tolist() for m, v in plateaus.items()}",
+        "diagnosis": "diagnosis_returns",
+        "claims": "[[c.key, c.passed] for c in claims_file.claims]",
+        "claims_summary": "[claims_file.passed, claims_file.total]",
+        "claims_consistent": "claims_consistent",
+        "hopper_ours": "{b: {f'{lv:g}': [x.value, x.censored] for lv, x in v.items()}"
+        " for b, v in ours.items()}",
+        "hopper_paper": "{b: {f'{lv:g}': [x.value, x.censored] for lv, x in v.items()}"
+        " for b, v in paper.items()}",
+        "stability": "stability",
+        "not_run": "not_run_studies",
+        "recomputed": "recomputed",
+    },
 }
 MARKER = "COURSE-PROBE "
 
@@ -123,8 +139,12 @@ def test_notebook_runs_in_smoke_mode_without_errors_or_warnings(name):
     for cell in notebook.cells:
         for output in cell.get("outputs", []):
             assert output.output_type != "error", (name, output.get("evalue"))
+            # The precompute bar is a widget that leaves an empty output when it is done; a
+            # bar on stderr shows in JupyterLab as a pink box, which looks like an error.
+            assert "precomputing" not in json.dumps(output), (name, output)
             if output.output_type == "stream" and output.name == "stderr":
-                # only progress bars may write to stderr (the book leaves stderr out)
+                assert name == "06_mujoco", (name, output.text[-500:])
+                # only the live MuJoCo run's progress bars may write to stderr
                 lines = [
                     line for line in output.text.replace("\r", "\n").splitlines() if line.strip()
                 ]
@@ -256,6 +276,97 @@ def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
         }
     else:
         assert probe["live_rows"] == {}
+
+
+def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
+    """Every number of the fast path is the committed files' (read here without the
+    notebook's parsers where the files allow), and every recompute cell ran."""
+    _, probe = executed("07_paper_reproduced")
+    from mujoco_exp.report import first_reach, load_groups, stays_fraction
+    from toytree.claims import ClaimChecker, auc, plateau, t90
+    from toytree.experiments import SHAKY_METHODS, read_curves
+
+    results = ROOT / "results"
+    curves = read_curves(str(results / "toytree" / "curves.csv"))
+    expert = float(curves.depth[0])
+    tree = np.array(curves.experiment) == "tree"
+    configurations = set(
+        zip(
+            curves.branching[tree],
+            curves.policy_lr[tree],
+            np.array(curves.method)[tree],
+            strict=True,
+        )
+    )
+    assert len(probe["grid"]) == len(configurations)
+    for key, values in probe["grid"].items():
+        b, lr, method = key.split(",")
+        runs = curves.select(
+            experiment="tree", branching=int(b), policy_lr=float(lr), method=method
+        )
+        np.testing.assert_array_equal(values["t90"], t90(runs, expert))
+        np.testing.assert_array_equal(values["auc"], auc(runs, expert))
+    assert sorted(probe["plateaus"]) == sorted(SHAKY_METHODS)
+    for method, values in probe["plateaus"].items():
+        np.testing.assert_array_equal(
+            values, plateau(curves.select(experiment="shaky", method=method))
+        )
+    # the diagnosis's returns are the lines of the committed file
+    diagnosis = (results / "toytree" / "shaky_hands_diagnosis.txt").read_text().splitlines()
+    assert sorted(probe["diagnosis"]) == ["bc", "erb", "erb+eqb", "maxentirl"]
+    for method, returns in probe["diagnosis"].items():
+        (early, a), (late, b) = sorted((int(k), v) for k, v in returns.items())
+        assert f"{method}: true return {a:.2f} at iteration {early}, {b:.2f} at {late}" in diagnosis
+    # claims.txt's verdicts are the claims checked on curves.csv, and its summary line agrees
+    assert probe["claims"] == [[c.key, c.passed] for c in ClaimChecker(curves).all()]
+    passed, total = probe["claims_summary"]
+    claims_lines = (results / "toytree" / "claims.txt").read_text().strip().splitlines()
+    assert claims_lines[-1] == f"{passed} of {total} claims PASS"
+    assert total == len(probe["claims"]) and passed == sum(p for _, p in probe["claims"])
+    assert probe["claims_consistent"] is True
+    # Hopper: our iterations to each level from the committed runs, the paper's from README.md
+    groups = load_groups([str(results / "mujoco" / "Hopper-v5")])
+    assert sorted(probe["hopper_ours"]) == sorted(g.bootstrap for g in groups)
+    for g in groups:
+        for level, (value, censored) in probe["hopper_ours"][g.bootstrap].items():
+            first = first_reach(g.det.mean(0), float(level) * g.expert)
+            assert censored == bool(np.isnan(first))
+            assert value == (g.det.shape[1] if censored else first)
+    readme = (ROOT / "README.md").read_text().splitlines()
+    header = next(line for line in readme if "50% paper" in line)
+    columns = [c.strip() for c in header.strip("|").split("|")]
+    labels = {"none": "MaxEntIRL", "erb": "+ ERB", "erb+eqb": "+ ERB + EQB"}
+    for bootstrap, levels in probe["hopper_paper"].items():
+        start = readme.index(header)
+        row = next(line for line in readme[start:] if line.startswith(f"| {labels[bootstrap]} |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        for level, (value, censored) in levels.items():
+            cell = cells[columns.index(f"{float(level):.0%} paper")]
+            assert cell == (f"> {value:g}" if censored else f"{value:g}")
+    # the stability study, cut to the iterations the notebook saw (runs may still be running)
+    stability = load_groups([str(results / "mujoco" / "Hopper-v5-eqb-stability")])
+    assert sorted(probe["stability"]) == sorted(g.method for g in stability)
+    for g in stability:
+        shown = probe["stability"][g.method]
+        det = g.det[:, : shown["iterations"]]
+        assert det.shape[1] == shown["iterations"]
+        np.testing.assert_array_equal(shown["first"], [first_reach(c, 0.9 * g.expert) for c in det])
+        np.testing.assert_array_equal(
+            shown["stays"], [stays_fraction(c, 0.9 * g.expert) for c in det]
+        )
+    # studies not run yet: a queue.txt and no run with a finished iteration
+    studies = [p for p in (results / "mujoco").iterdir() if (p / "queue.txt").exists()]
+    assert probe["not_run"] == sorted(
+        p.name
+        for p in studies
+        if not any(len(m.read_text().splitlines()) > 1 for m in p.rglob("metrics.csv"))
+    )
+    # smoke mode runs every recompute cell at the smoke size
+    recomputed = probe["recomputed"]
+    assert recomputed["tree"] > 0 and recomputed["shaky"] > 0
+    assert recomputed["claims"] == total
+    assert recomputed["hopper"] == {"runs": len(groups), "errors": []}
+    assert recomputed["stability"] == {"runs": 2, "errors": []}
 
 
 def test_a_students_own_pyplot_figure_still_shows_after_the_course_helpers():

@@ -1,0 +1,263 @@
+"""toytree.reproduction: the committed results read back, documented costs quoted, reruns."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from toytree import reproduction
+from toytree.reproduction import Iterations
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "results"
+
+
+def test_the_committed_claims_parse_to_the_verdicts_of_the_curves():
+    from toytree.claims import ClaimChecker, claims_report
+    from toytree.experiments import read_curves
+
+    curves = read_curves(str(RESULTS / "toytree" / "curves.csv"))
+    parsed = reproduction.parse_claims((RESULTS / "toytree" / "claims.txt").read_text())
+    checked = ClaimChecker(curves).all()
+    assert [(c.key, c.passed) for c in parsed.claims] == [(c.key, c.passed) for c in checked]
+    assert [c.statement for c in parsed.claims] == [c.statement for c in checked]
+    assert [c.rule for c in parsed.claims] == [c.rule for c in checked]
+    assert [c.measured for c in parsed.claims] == [
+        tuple(line.strip() for line in c.lines) for c in checked
+    ]
+    assert (parsed.passed, parsed.total) == (sum(c.passed for c in checked), len(checked))
+    assert parsed.source == "results/toytree/curves.csv"
+    # the report the command writes parses back to itself
+    again = reproduction.parse_claims(claims_report(curves, "somewhere"))
+    assert again.claims == parsed.claims and again.source == "somewhere"
+
+
+def test_a_claims_report_that_is_not_one_or_contradicts_itself_is_refused():
+    with pytest.raises(ValueError, match="not a toytree claims report"):
+        reproduction.parse_claims("hello\nworld\n3 of 4 claims PASS")
+    text = (RESULTS / "toytree" / "claims.txt").read_text()
+    with pytest.raises(ValueError, match="summary line"):
+        reproduction.parse_claims(text.rsplit("\n", 2)[0])
+    lines = text.strip().splitlines()
+    passed, _, total = lines[-1].split()[:3]
+    wrong = "\n".join(lines[:-1] + [f"{int(passed) - 1} of {total} claims PASS"])
+    with pytest.raises(ValueError, match="the verdicts say"):
+        reproduction.parse_claims(wrong)
+
+
+def test_the_diagnosis_returns_parse_from_its_output():
+    settings, returns = reproduction.parse_diagnosis(
+        "terminal leaf, seed 0\n\nerb: true return 3.18 at iteration 300, 4.02 at 1000\n"
+        "  iteration 300: pi(up | off-path child) 0.19\nbc: true return -0.5 at iteration 3, 1 at 7"
+    )
+    assert settings == "terminal leaf, seed 0"
+    assert returns == {"erb": {300: 3.18, 1000: 4.02}, "bc": {3: -0.5, 7: 1.0}}
+    committed = (RESULTS / "toytree" / "shaky_hands_diagnosis.txt").read_text()
+    assert sorted(reproduction.parse_diagnosis(committed)[1]) == [
+        "bc",
+        "erb",
+        "erb+eqb",
+        "maxentirl",
+    ]
+    with pytest.raises(ValueError):
+        reproduction.parse_diagnosis("settings only\n")
+
+
+def test_iterations_show_and_order_with_censoring():
+    assert str(Iterations(84.0)) == "84" and str(Iterations(60.0, True)) == "> 60"
+    assert Iterations.from_first(float("nan"), 40) == Iterations(40.0, True)
+    assert Iterations.from_first(6.0, 40) == Iterations(6.0)
+    assert math.isnan(Iterations(40.0, True).as_first()) and Iterations(6.0).as_first() == 6.0
+    four, seven, more_than_60 = Iterations(4.0), Iterations(7.0), Iterations(60.0, True)
+    assert four.ahead_of(seven) is True and seven.ahead_of(four) is False
+    assert four.ahead_of(Iterations(4.0)) is None
+    assert four.ahead_of(more_than_60) is True and more_than_60.ahead_of(four) is False
+    assert Iterations(60.0).ahead_of(more_than_60) is True  # 60 < "more than 60"
+    assert Iterations(70.0).ahead_of(more_than_60) is None  # 70 against 61, 62, ...: unknown
+    assert more_than_60.ahead_of(Iterations(70.0)) is None
+    assert more_than_60.ahead_of(Iterations(200.0, True)) is None
+
+
+def test_the_paper_iterations_are_the_headline_tables_as_iterations():
+    from mujoco_exp.headline import PAPER_CENSORED, PAPER_ITERATIONS
+
+    hopper = reproduction.paper_iterations("Hopper-v5")
+    assert sorted(hopper) == ["erb", "erb+eqb", "none"]
+    for bootstrap, levels in hopper.items():
+        assert sorted(levels) == [0.5, 0.7, 0.9]
+        for level, value in zip(sorted(levels), PAPER_ITERATIONS["Hopper"][bootstrap], strict=True):
+            if math.isinf(value):
+                assert levels[level] == Iterations(PAPER_CENSORED[("Hopper", bootstrap)], True)
+            else:
+                assert levels[level] == Iterations(value)
+    assert reproduction.paper_iterations("InvertedPendulum-v5") == {}
+
+
+def write_metrics(folder: Path, seconds: list[str]) -> None:
+    folder.mkdir(parents=True)
+    rows = ["iteration,det_return_mean,iteration_s"]
+    rows += [f"{k + 1},1.0,{s}" for k, s in enumerate(seconds)]
+    (folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+
+
+def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "queue.txt").write_text(
+        "# a comment: NAME SEED FLAGS\npaper 0\npaper 1\n\n"
+        "# skipped 0 --eqb-value entropy-kept\nlong 0 --bootstrap none --iterations 60\n"
+    )
+    write_metrics(study / "paper" / "seed0", ["40"] * 20)
+    write_metrics(study / "paper" / "seed1", ["50", "60", ""])  # a row still being written
+    (tmp_path / "queued-only").mkdir()
+    (tmp_path / "queued-only" / "queue.txt").write_text("none 0 --iterations 5\n")
+    (tmp_path / "empty").mkdir()
+    runs = reproduction.queued_runs(study / "queue.txt")
+    assert [(r.name, r.seed, r.iterations, r.rows, r.status) for r in runs] == [
+        ("paper", 0, 20, 20, "done"),
+        ("paper", 1, 20, 3, "partial"),
+        ("long", 0, 60, 0, "not run yet"),
+    ]
+    studies = {s.name: s for s in reproduction.study_status(tmp_path)}
+    assert sorted(studies) == ["queued-only", "study"]  # "empty" holds neither runs nor queue
+    assert studies["study"].runs_with_results == 2
+    assert [r.name for r in studies["study"].not_run] == ["long"]
+    assert studies["queued-only"].runs_with_results == 0
+    assert [(r.name, r.iterations) for r in studies["queued-only"].not_run] == [("none", 5)]
+    assert reproduction.committed_seconds(study) == (40 * 20 + 50 + 60, 22, 2)
+    assert reproduction.committed_seconds(tmp_path / "empty") == (0.0, 0, 0)
+
+
+def test_the_committed_study_folders_have_a_status():
+    studies = {s.name: s for s in reproduction.study_status(RESULTS / "mujoco")}
+    assert studies["Hopper-v5"].runs_with_results > 0 and not studies["Hopper-v5"].queued
+    stability = studies["Hopper-v5-eqb-stability"]
+    assert len(stability.queued) == len(
+        [
+            line
+            for line in (stability.path / "queue.txt").read_text().splitlines()
+            if line.strip() and not line.startswith("#")
+        ]
+    )
+
+
+def test_documented_quotes_the_clause_of_a_cost(tmp_path):
+    path = tmp_path / "README.md"
+    path.write_text(
+        "# Title\n\nFirst sentence. Speed (both cores idle): the full run takes\n"
+        "35.7 s wall; one slider position takes 3 s. Last.\n\nOther paragraph takes 9 s.\n"
+    )
+    quoted = reproduction.documented(path, "the full run takes")
+    assert quoted == "Speed (both cores idle): the full run takes 35.7 s wall"
+    assert reproduction.documented(path, "slider position") == "one slider position takes 3 s."
+    assert reproduction.documented(path, "Other paragraph") == "Other paragraph takes 9 s."
+    with pytest.raises(ValueError, match="does not contain"):
+        reproduction.documented(path, "not there")
+    docstring = tmp_path / "script.py"
+    docstring.write_text('"""Does it.\n\nUsage: python script.py (about 30 s on one core).\n"""\n')
+    assert reproduction.documented(docstring, "Usage:") == (
+        "Usage: python script.py (about 30 s on one core)."
+    )
+
+
+def test_markdown_table_escapes_pipes():
+    assert reproduction.markdown_table(["a", "b"], [[1, "x|y"]]) == (
+        "| a | b |\n| --- | --- |\n| 1 | x\\|y |"
+    )
+
+
+def test_curves_difference_matches_curves_by_their_columns():
+    from toytree.experiments import Curves
+
+    def curves(returns, seeds=(0, 1)) -> Curves:
+        n = len(seeds)
+        return Curves(
+            ["tree"] * n,
+            np.full(n, 10),
+            np.full(n, 6),
+            np.zeros(n),
+            np.full(n, 1e-3),
+            ["erb"] * n,
+            np.array(seeds),
+            np.array(returns, dtype=float),
+        )
+
+    committed = curves([[0.0, 1.0, 2.0], [0.0, 1.5, 3.0]])
+    assert reproduction.curves_difference(committed, committed) == 0.0
+    ours = curves([[0.0, 1.5, 3.25]], seeds=(1,))
+    assert reproduction.curves_difference(ours, committed) == pytest.approx(0.25)
+    assert math.isnan(reproduction.curves_difference(curves([[0.0, 1.0]], (0,)), committed))
+    assert math.isnan(reproduction.curves_difference(curves([[0.0, 1.0, 2.0]], (7,)), committed))
+
+
+def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path):
+    from mujoco_exp.cli import build_parser
+    from mujoco_exp.config import IRLConfig
+    from toytree.configcli import config_from_args
+
+    hopper = RESULTS / "mujoco" / "Hopper-v5"
+    tasks = reproduction.rerun_configs(hopper, tmp_path / "hopper", ROOT)
+    assert len(tasks) == len(list(hopper.glob("*/seed*/config.json")))
+    first = tasks[0]
+    relative = Path(first.out).relative_to(tmp_path / "hopper")
+    committed = (hopper / relative / "config.json").read_text()
+    assert '"reward_net"' not in committed  # these runs predate the option ...
+    assert all(t.reward_net == "mlp" for t in tasks)  # ... and used the plain MLP
+    assert Path(first.demos) == ROOT / "experts" / "Hopper-v5" / "demos.npz"
+    smoke = reproduction.rerun_configs(
+        RESULTS / "mujoco" / "Hopper-v5-eqb-stability",
+        tmp_path / "stability",
+        ROOT,
+        variants={"paper", "hard-max"},
+        seeds={0},
+        **reproduction.SMOKE_IRL,
+    )
+    assert sorted(Path(t.out).relative_to(tmp_path / "stability").parts[0] for t in smoke) == [
+        "hard-max",
+        "paper",
+    ]
+    assert all(t.seed == 0 and t.iterations == 1 and t.reward_net == "firl" for t in smoke)
+    assert {t.eqb_value for t in smoke} == {"soft-max", "hard-max"}
+    # the printed command line gives the same config back
+    for task in [first, *smoke]:
+        command = reproduction.irl_command(task, ROOT)
+        assert str(ROOT) not in command.replace(str(tmp_path), "")
+        args = build_parser().parse_args(command.split()[3:])
+        again = config_from_args(args, IRLConfig)
+        expected = {**vars(task), "demos": str(Path(task.demos).relative_to(ROOT))}
+        assert vars(again) == expected
+
+
+def test_tree_grid_holds_the_claims_measures_in_the_figure_order():
+    from toytree.claims import auc, t90
+    from toytree.experiments import read_curves
+
+    curves = read_curves(str(RESULTS / "toytree" / "curves.csv"))
+    grid = reproduction.tree_grid(curves)
+    tree = np.array(curves.experiment) == "tree"
+    branchings = sorted(set(curves.branching[tree].tolist()))
+    lrs = sorted(set(curves.policy_lr[tree].tolist()), reverse=True)
+    assert list(grid) == [(b, lr) for b in branchings for lr in lrs]
+    expert = float(curves.depth[0])
+    for (b, lr), cell in grid.items():
+        assert sorted(cell) == ["erb", "erb+eqb", "maxentirl"]
+        for method, measures in cell.items():
+            runs = curves.select(experiment="tree", branching=b, policy_lr=lr, method=method)
+            np.testing.assert_array_equal(measures["t90"], t90(runs, expert))
+            np.testing.assert_array_equal(measures["auc"], auc(runs, expert))
+    table = reproduction.tree_grid_table(grid, curves.returns.shape[1] - 1, {"erb": "ERB"})
+    lines = table.splitlines()
+    assert len(lines) == 2 + len(grid)
+    assert "T90 ERB" in lines[0] and "AUC maxentirl" in lines[0]
+    assert lines[-1].startswith(f"| {branchings[-1]} | {lrs[-1]:g} |")
+
+
+def test_recompute_note_lists_commands_and_costs():
+    note = reproduction.recompute_note(["a --b", "c"], [("README.md", "35 s"), ("measured", "2 s")])
+    assert note == (
+        "Command line, from the repository's root:\n\n```bash\na --b\nc\n```\n\n"
+        "- cost, README.md: 35 s\n- cost, measured: 2 s"
+    )
