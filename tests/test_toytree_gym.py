@@ -18,7 +18,7 @@ def test_make_builds_the_tree_with_its_knobs():
 
 
 def test_gymnasium_env_checker_passes():
-    check_env(TreeEnv(branching=3, depth=3, shaky=0.2, parent_action=True).unwrapped)
+    check_env(gym.make(ENV_ID, branching=3, depth=3, shaky=0.2, parent_action=True).unwrapped)
 
 
 def test_stable_baselines3_env_checker_passes():
@@ -60,3 +60,43 @@ def test_off_the_shelf_dqn_runs_on_the_tree():
     model.learn(total_timesteps=50)
     action, _ = model.predict(np.int64(0), deterministic=True)
     assert 0 <= int(action) < 3
+
+
+def test_path_observation_names_the_node_by_its_actions():
+    env = TreeEnv(observation="path", branching=3, depth=3, parent_action=True)
+    assert env.observation_space == gym.spaces.MultiDiscrete([4, 4, 4])
+    obs, _ = env.reset(seed=0)
+    assert obs.tolist() == [3, 3, 3]  # the root: no action taken yet
+    assert env.step(2)[0].tolist() == [2, 3, 3]  # node 3, the root's rightmost child
+    assert env.step(1)[0].tolist() == [2, 1, 3]  # node 3 * 3 + 1 + 1 = 11
+    assert env.step(3)[0].tolist() == [2, 3, 3]  # the parent action: back to node 3
+    # every node of the tree has its own path, and the path rebuilds the heap index
+    paths = {tuple(env.observe(node)) for node in range(env.tree.n_nodes)}
+    assert len(paths) == env.tree.n_nodes == 1 + 3 + 9 + 27
+    assert env.observe(1 + 3 + 9).tolist() == [0, 0, 0]  # the leftmost leaf
+
+
+def test_path_observation_passes_the_env_checkers():
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    knobs = dict(branching=3, depth=3, shaky=0.2, parent_action=True)
+    check_env(gym.make(ENV_ID, observation="path", **knobs).unwrapped)
+    sb3_check_env(TreeEnv(observation="path", branching=10, depth=6), warn=True)
+    with pytest.raises(ValueError, match="observation must be one of"):
+        TreeEnv(observation="pixels")
+
+
+def test_off_the_shelf_dqn_curve_on_the_learners_step_budget():
+    from toytree import ToyConfig
+    from toytree.off_the_shelf import dqn_true_reward_curve, learner_env_steps
+
+    # notebook 1's budget: 300 iterations of 10 rollouts of the 6 steps to a leaf
+    assert learner_env_steps(ToyConfig(iterations=300)) == 18_000
+    with pytest.raises(ValueError, match="plain tree"):
+        learner_env_steps(ToyConfig(shaky=0.2))
+    small = ToyConfig(branching=3, depth=2)
+    curve = dqn_true_reward_curve(small, steps=300, seed=0, evaluations=3)
+    assert curve.steps.tolist() == [100, 200, 300]
+    assert curve.returns.shape == (3,) and set(curve.returns) <= {0.0, 1.0, 2.0}
+    again = dqn_true_reward_curve(small, steps=300, seed=0, evaluations=3)
+    assert again.returns.tolist() == curve.returns.tolist()  # seeded

@@ -16,6 +16,7 @@ from gymnasium import spaces
 from toytree.tree import TreeMDP
 
 ENV_ID = "toytree/Tree-v0"  # registered in toytree/__init__.py
+OBSERVATIONS = ("node", "path")
 
 
 class TreeEnv(gym.Env):
@@ -23,31 +24,55 @@ class TreeEnv(gym.Env):
     Reward and Episode End sections).
 
     ## Observation Space
-    ``Discrete(n_nodes)``: the node id in heap layout (root 0).
+    ``observation="node"`` (default): ``Discrete(n_nodes)``, the node id in heap layout (root
+    0). ``observation="path"``: ``MultiDiscrete([b + 1] * depth)``, the actions that lead from
+    the root to the node, level by level, with ``b`` for the levels below it. The two name the
+    same node; the path is the compact one for a network (an agent one-hot encodes either, and
+    the paper's tree has a million nodes but only 6 x 11 path entries).
 
     ## Action Space
     ``Discrete(branching)``, or ``Discrete(branching + 1)`` with ``parent_action``.
 
     ## Arguments
-    ``branching``, ``depth``, ``shaky``, ``parent_action``, ``horizon``, ``absorbing_leaf``:
-    keyword arguments, as ``TreeMDP``'s. The
+    ``observation`` ("node" or "path"), then ``branching``, ``depth``, ``shaky``,
+    ``parent_action``, ``horizon``, ``absorbing_leaf``: keyword arguments, as ``TreeMDP``'s. The
     shaky hands draw from the env's ``np_random``, seeded by ``reset(seed=...)``.
     ``info`` holds the node's ``level`` and, after a step, the ``executed_action``.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}
 
-    def __init__(self, **knobs: Any) -> None:
+    def __init__(self, observation: str = "node", **knobs: Any) -> None:
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
         self.tree = TreeMDP(**knobs)  # branching, depth, shaky, parent_action, horizon
-        self.observation_space = spaces.Discrete(self.tree.n_nodes)
+        self.observation = observation
+        b, depth = self.tree.branching, self.tree.depth
+        if observation == "node":
+            self.observation_space = spaces.Discrete(self.tree.n_nodes)
+        else:
+            self.observation_space = spaces.MultiDiscrete([b + 1] * depth)
         self.action_space = spaces.Discrete(self.tree.n_actions)
+
+    def observe(self, node: int) -> Any:
+        """The observation of ``node``: its id, or the path of actions that leads to it."""
+        if self.observation == "node":
+            return node
+        b = self.tree.branching
+        path = np.full(self.tree.depth, b, dtype=np.int64)
+        level = int(self.tree.level(np.array([node]))[0])
+        for k in range(level - 1, -1, -1):  # child of p by action a is b p + 1 + a
+            node, path[k] = divmod(node - 1, b)
+        return path
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[int, dict[str, Any]]:
         super().reset(seed=seed)
         self.tree._rng = self.np_random  # one generator: gymnasium's seeding rules hold
-        return self.tree.reset()
+        node, info = self.tree.reset()
+        return self.observe(node), info
 
-    def step(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        return self.tree.step(int(np.asarray(action)))
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        node, reward, terminated, truncated, info = self.tree.step(int(np.asarray(action)))
+        return self.observe(node), reward, terminated, truncated, info
