@@ -8,4 +8,8 @@ chapters:
   - file: notebooks/04_shaky_hands
   - file: notebooks/05_branching
   - file: notebooks/06_mujoco
+  - file: notebooks/07_paper_reproduced
   - file: equations
+  - file: lecture
+  - file: glossary
+  - file: references

@@ -190,9 +190,153 @@ for level, (q_learned, q_exact) in enumerate(zip(learned_q, exact.q[path, 0], st
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The numbers in the
+# solutions were measured with the package at the settings shown, and they are deterministic for
+# the given seeds.
+#
 # 1. Make the small tree bushier: `branching=5`. How many iterations until the path lights up?
+#
+#    <details><summary>Hint</summary>
+#
+#    Change both the tree (`TreeMDP(branching=5, depth=4)`) and the learner
+#    (`ToyConfig(branching=5, depth=4, ...)`), and give it more than 200 iterations. "Lights up"
+#    needs a number: take the first iteration at which the true return reaches half (2 of 4), or
+#    90%, of the expert's return.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, learning_curves
+#    from toytree.levels import first_at_or_above
+#
+#    for b in (3, 5):
+#        config = ToyConfig(branching=b, depth=4, iterations=600)
+#        curves = learning_curves(config, "maxentirl", range(5))
+#        print(f"b = {b}: 50% of the expert at", first_at_or_above(curves, 0.5 * 4))
+#        print(f"b = {b}: 90% of the expert at", first_at_or_above(curves, 0.9 * 4))
+#    ```
+#
+#    Over seeds 0-4, half of the expert's return comes at iterations 153-157 with b = 3 and at
+#    251-265 with b = 5; 90% comes at 432-447 and 448-461. So at 200 iterations (the notebook's
+#    budget) the b = 5 tree is only partly lit. The first half is slower because a learner with
+#    five actions per node takes the leftmost one by chance less often (1/5 instead of 1/3), so
+#    its critic sees the path later. The last stretch takes about as long for both trees: it is
+#    set by how fast the learned reward can grow (at most 0.01 per iteration, the reward
+#    learning rate), and that does not depend on b.
+#
+#    </details>
+#
 # 2. Slow the policy down with `ToyConfig(..., policy_lr=1e-4)` and watch the gap between the
 #    critic and the policy: the critic knows the path long before the policy takes it.
+#
+#    <details><summary>Hint</summary>
+#
+#    "What the critic knows" is the policy the critic alone would pick, the softmax of its Q
+#    values (the soft-greedy policy at α = 1). Compare it with the learner's own policy,
+#    `final.policy(path)[:, 0]`, along the path at the end of the run, for both learning rates.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    import numpy as np
+#
+#    from toytree import ToyConfig, TreeMDP, train
+#
+#    small = TreeMDP(branching=3, depth=4)
+#    path = small.first_node[: small.depth]
+#    for eta in (1e-3, 1e-4):
+#        config = ToyConfig(branching=3, depth=4, iterations=200, policy_lr=eta)
+#        result = train(config, "maxentirl", seed=0, snapshot_iterations=(200,))
+#        final = result.snapshots[200]
+#        q = final.values("q", path)
+#        print(f"eta_pi {eta:.0e}: return {result.returns[-1]:.2f}")
+#        print("  policy   pi(left):", final.policy(path)[:, 0].round(2))
+#        print("  critic softmax(Q):", (np.exp(q[:, 0]) / np.exp(q).sum(axis=1)).round(2))
+#    ```
+#
+#    After 200 iterations (seed 0) the critic's soft-greedy policy is nearly the same at both
+#    rates: it goes left with probability 0.91, 0.91, 0.87, 0.76 at the four path levels with
+#    `policy_lr=1e-3` and 0.89, 0.90, 0.86, 0.76 with `1e-4`. The policy is not: 0.88, 0.86,
+#    0.79, 0.62 at `1e-3` but only 0.69, 0.53, 0.40, 0.35 at `1e-4`, and the true return drops
+#    from 2.61 to 1.26. The critic learns from the reward at the same pace whatever the policy
+#    does; the policy climbs the critic in steps proportional to its learning rate.
+#
+#    </details>
+#
 # 3. Train `"erb"` instead of `"maxentirl"` in the `train` call. Which levels change first now?
+#
+#    <details><summary>Hint</summary>
+#
+#    Look at the first snapshots (the slider's first positions, or
+#    `result.snapshots[i].policy(path)[:, 0]` for small `i`). For the last level, remember that
+#    its next node is a leaf: what is its critic target made of?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, train
+#
+#    path = TreeMDP(branching=3, depth=4).first_node[:4]
+#    config = ToyConfig(branching=3, depth=4, iterations=200)
+#    for method in ("maxentirl", "erb"):
+#        result = train(config, method, seed=0, snapshot_iterations=(5, 20, 40))
+#        for i in (5, 20, 40):
+#            print(method, i, result.snapshots[i].policy(path)[:, 0].round(2))
+#    ```
+#
+#    With ERB the top three levels move together from the very first iterations instead of
+#    one after the other from the root: after 5 iterations their probability of going left is
+#    0.39, 0.39, 0.38 (MaxEntIRL: 0.30, 0.33, 0.33; uniform is 0.33), after 20 it is 0.49, 0.44,
+#    0.46 (MaxEntIRL: 0.34, 0.32, 0.34). The last level lags (0.33, 0.35, 0.38 after 5, 20, 40
+#    iterations): its next node is a leaf, so its target is the learned reward alone, which
+#    grows by at most 0.01 per iteration, while at the upper levels the critic adds the value of
+#    the next path node, which it learns from the expert rows of every batch.
+#
+#    </details>
+#
 # 4. Compare `exact.policy[path, 0]` with `final.policy(path)[:, 0]`: which one is the learner
 #    still missing, and why is the gap larger deeper in the tree?
+#
+#    <details><summary>Hint</summary>
+#
+#    Add a third line: the softmax of the learner's own Q along the path. Then ask at which states
+#    the policy step (Eq. 15) runs: MaxEntIRL's batches hold only the learner's own transitions.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    import numpy as np
+#
+#    from toytree import ToyConfig, TreeMDP, soft_value_iteration, train
+#
+#    small = TreeMDP(branching=3, depth=4)
+#    path = small.first_node[: small.depth]
+#    result = train(ToyConfig(branching=3, depth=4, iterations=200), "maxentirl", seed=0,
+#                   snapshot_iterations=(200,))
+#    final = result.snapshots[200]
+#    reward_table = final.values("reward", np.arange(small.n_internal))
+#    exact = soft_value_iteration(small, reward=reward_table)
+#    q = final.values("q", path)
+#    print("soft value iteration:", exact.policy[path, 0].round(2))
+#    print("learner's policy:    ", final.policy(path)[:, 0].round(2))
+#    print("learner's softmax(Q):", (np.exp(q[:, 0]) / np.exp(q).sum(axis=1)).round(2))
+#    ```
+#
+#    Soft value iteration goes left with probability 0.91, 0.91, 0.88, 0.77 along the path, the
+#    learner's policy with 0.88, 0.86, 0.79, 0.62, and the softmax of the learner's own critic
+#    with 0.91, 0.91, 0.87, 0.76. The critic has (almost) the exact soft-optimal answer; what the
+#    learner is missing is the policy, which lags behind its critic. The lag grows with depth
+#    because the policy only steps at the states of its batches, and MaxEntIRL's batches hold the
+#    learner's own transitions: the path node of level k is in them only when the learner went
+#    left at every level above it. The deep levels also got their large Q gaps last (the path
+#    lights up from the root down).
+#
+#    </details>

@@ -144,10 +144,125 @@ print(f"slowest redraw so far: {max(fraction_panel.redraw_seconds):.3f} s")
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The numbers in the
+# solutions were measured with the package at the settings shown, and they are deterministic for
+# the given seeds.
+#
 # 1. Rerun the notebook with `base = ToyConfig(shaky=0.2, parent_action=True, ...)` (the
 #    learner slips off the path and can climb back) and move the slider again: is fraction 1
 #    still the fastest once the learner's own states matter?
+#
+#    <details><summary>Hint</summary>
+#
+#    "Fastest" has two readings: how soon a fraction gets going (the iterations to half of the
+#    expert's return) and where it ends. With the parent action the return is a Monte-Carlo
+#    estimate, so compare the plateaus (the mean over the last 10% of the iterations,
+#    `toytree.claims.plateau`) rather than the single last point.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#    from toytree.claims import plateau
+#    from toytree.levels import first_at_or_above
+#
+#    base = ToyConfig(shaky=0.2, parent_action=True, iterations=300)
+#    for f in [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]:
+#        curves = course_curves.curves(base.with_(expert_fraction=f), "erb", 5)
+#        print(f"fraction {f:4.2f}: 50% of the expert at", first_at_or_above(curves, 3.0),
+#              f"plateau {plateau(curves).mean():.2f} +- {plateau(curves).std():.2f}")
+#    ```
+#
+#    Fraction 1 still gets going first: it reaches half of the expert's return at iterations
+#    62-65 (seeds 0-4), fraction 0.5 at 93-96, 0.25 at 136-138, 0.1 at 227-233; fraction 0
+#    (MaxEntIRL) never does. But it no longer ends best: the plateau is 3.44 ± 0.04 at fraction
+#    1, 3.45 ± 0.03 at 0.75, 3.48 ± 0.03 at 0.5 and 3.65 ± 0.02 at 0.25. At fraction 1 no batch
+#    holds a learner row, so, like behaviour cloning in notebook 4, the learner never trains on
+#    the states a slip lands on, where it has to learn that climbing back is worth something.
+#
+#    </details>
+#
 # 2. Change `base` to `policy_lr=1e-4`. ERB's head start shrinks: why does a slow policy hurt
 #    ERB even though the critic already sees the expert's transitions? (Notebook 3 answers.)
+#
+#    <details><summary>Hint</summary>
+#
+#    Look at two things at the root after the run: the critic's gap between the leftmost action
+#    and the best other one, and the policy's probability of going left. Then look at Eq. 11:
+#    which action does the target use at the next state?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, course_curves, train
+#
+#    root = TreeMDP().first_node[0]
+#    for eta in (1e-3, 1e-4):
+#        base = ToyConfig(iterations=300, policy_lr=eta)
+#        for method in ("maxentirl", "erb", "erb+eqb"):
+#            final = course_curves.curves(base, method, 5)[:, -1].mean()
+#            snapshot = train(base, method, seed=0, snapshot_iterations=(300,)).snapshots[300]
+#            q = snapshot.values("q", [root])[0]
+#            print(f"eta_pi {eta:.0e} {method:9s}: final return {final:.2f}, "
+#                  f"root: Q(left) - max Q(other) {q[0] - q[1:].max():.2f}, "
+#                  f"pi(left) {snapshot.policy([root])[0, 0]:.2f}")
+#    ```
+#
+#    ERB's final return falls from 4.63 at `policy_lr=1e-3` to 0.42 at `1e-4` (MaxEntIRL: 1.16
+#    and 0.24; the uniform policy earns 0.11). Two things slow it down. The policy itself: each
+#    step moves its logits by the learning rate times the gradient, so it follows the same
+#    critic ten times slower (at the root it goes left with probability 0.30 instead of 0.96,
+#    seed 0). And the critic: its target on an expert transition values the next state with the
+#    *policy's* next action (Eq. 11), drawn from a policy that is still nearly uniform, so the
+#    value of the path below does not add up towards the root (its gap at the root is 4.19
+#    instead of 6.25). ERB+EQB at `1e-4` uses the expert's next action there instead: a root gap
+#    of 12.40, a policy going left with probability 0.87 and a final return of 2.12.
+#
+#    </details>
+#
 # 3. `ToyConfig.policy_on_expert_states=False` updates the policy on the learner rows of the
 #    batch only. Which part of ERB's gain comes from the critic and which from the actor?
+#
+#    <details><summary>Hint</summary>
+#
+#    Train ERB with and without the option and compare three things: the final return, the
+#    critic's gap Q(left) − max Q(other) along the path, and the policy along the path.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, course_curves, train
+#
+#    path = TreeMDP().first_node[:6]
+#    base = ToyConfig(iterations=300)
+#    for name, config, method in [
+#        ("maxentirl", base, "maxentirl"),
+#        ("erb", base, "erb"),
+#        ("erb, actor on learner rows", base.with_(policy_on_expert_states=False), "erb"),
+#        ("erb+eqb, actor on learner rows", base.with_(policy_on_expert_states=False), "erb+eqb"),
+#    ]:
+#        finals = course_curves.curves(config, method, 5)[:, -1]
+#        snapshot = train(config, method, seed=0, snapshot_iterations=(300,)).snapshots[300]
+#        q = snapshot.values("q", path)
+#        print(f"{name:31s} final {finals.mean():.2f} +- {finals.std():.2f}")
+#        print("   Q(left) - max Q(other):", (q[:, 0] - q[:, 1:].max(axis=1)).round(2))
+#        print("   pi(left):              ", snapshot.policy(path)[:, 0].round(2))
+#    ```
+#
+#    With the actor on learner rows only, ERB ends at 1.16 ± 0.04, where MaxEntIRL ends
+#    (1.16 ± 0.17), against 4.63 ± 0.02 for full ERB. The critic part of ERB still works: its
+#    gap is positive at every level of the path (3.97, 3.78, 4.49, 5.31, 5.54, 2.99, seed 0),
+#    where MaxEntIRL's is negative or zero below level 2. But the policy only moved where the
+#    learner goes by itself (left with probability 0.77 and 0.43 at levels 0 and 1, the uniform
+#    0.10 from level 3 on). At this learning rate, ERB's gain in return comes from the actor's
+#    steps on the expert's states; the critic's knowledge of the path is useless to a policy
+#    that never steps where the path is. EQB's stronger critic gets part of it back (2.64 ±
+#    0.02 with the actor on learner rows only).
+#
+#    </details>

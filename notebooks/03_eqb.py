@@ -325,11 +325,141 @@ else:
 #
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The numbers in the
+# solutions were measured with the package at the settings shown, and they are deterministic for
+# the given seeds.
+#
 # 1. Use `base = ToyConfig(branching=15, ...)`: is EQB's advantage at $\eta_\pi = 10^{-4}$ larger
 #    or smaller than at $b = 10$?
+#
+#    <details><summary>Hint</summary>
+#
+#    Decide first what "advantage" means: the difference of the final returns, their ratio, or
+#    the area under the curve over a longer run. At b = 15 both learners earn less, so the
+#    answers can differ.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#
+#    for b in (10, 15):
+#        config = ToyConfig(branching=b, policy_lr=1e-4, iterations=300)
+#        erb = course_curves.curves(config, "erb", 5)[:, -1].mean()
+#        eqb = course_curves.curves(config, "erb+eqb", 5)[:, -1].mean()
+#        print(f"b = {b}: erb {erb:.2f}, erb+eqb {eqb:.2f}, "
+#              f"advantage {eqb - erb:+.2f} ({eqb / erb:.1f} times ERB's return)")
+#    ```
+#
+#    After 300 iterations (5 seeds) EQB's lead in final return is *smaller* at b = 15: +1.08
+#    (ERB 0.17, ERB+EQB 1.25) against +1.71 at b = 10 (ERB 0.42, ERB+EQB 2.12). Relative to ERB
+#    it is larger: 7.4 times ERB's return at b = 15, 5.1 times at b = 10. Over a longer run the
+#    committed study (`results/toytree/eqb_study.txt`, 1000 iterations, area under the curve as
+#    a share of the expert's return) finds the lead larger at b = 15: 0.530 against ERB's 0.425
+#    (+0.105), where b = 10 gives 0.582 against 0.501 (+0.081). So say which measure and budget
+#    you mean.
+#
+#    </details>
+#
 # 2. `ToyConfig(eqb_value="entropy-kept", ...)` uses the appendix's value with the entropy
 #    terms (Eq. 22) instead of Eq. 10. Compare the final returns at the slowest policy.
+#
+#    <details><summary>Hint</summary>
+#
+#    At η_π = 1e-4 the policy stays close to uniform over the 10 actions. What is
+#    −α log π(a | s') for every action then, and what does the entropy-kept value add on top of
+#    Eq. 10?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#
+#    base = ToyConfig(policy_lr=1e-4, iterations=300)
+#    print(f"erb {course_curves.curves(base, 'erb', 5)[:, -1].mean():.2f}")
+#    for value in ("soft-max", "entropy-kept"):
+#        finals = course_curves.curves(base.with_(eqb_value=value), "erb+eqb", 5)[:, -1]
+#        print(f"erb+eqb with {value:12s}: {finals.mean():.2f} +- {finals.std():.2f}")
+#    ```
+#
+#    At η_π = 1e-4 the entropy-kept value ends at 3.59 ± 0.00 against 2.12 ± 0.01 for the
+#    paper's value (ERB: 0.42). While the policy is nearly uniform, −α log π is about
+#    log 10 = 2.30 for both actions, so Eq. 22 adds about 2.30 per step to the targets on expert
+#    rows, more optimism than the soft maximum's at most log 2 = 0.69; on the tree, where nothing
+#    generalises, that optimism only pulls the values along the path up faster. The committed
+#    study agrees (`results/toytree/eqb_study.txt`: area 0.670 against 0.582 at b = 10). On
+#    Hopper the same variant diverges within a few iterations
+#    (`results/mujoco/Hopper-v5-eqb-stability/README.md`).
+#
+#    </details>
+#
 # 3. Change `alpha_expert` (the $\alpha$ inside $V_{\text{EQB}}$) to 0.1 and to 10. Which limit
 #    makes EQB a hard maximum, and which turns it into a plain average plus $\alpha \log 2$?
+#
+#    <details><summary>Hint</summary>
+#
+#    Try the closed form first: `recipes.eqb_value(2.0, 1.0, alpha)` for alpha 0.1, 1 and 10,
+#    and compare it with max(2, 1) = 2 and with the average 1.5 plus alpha log 2. Then train
+#    `erb+eqb` with `base.with_(alpha_expert=...)` at the slowest policy.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    import numpy as np
+#
+#    from toytree import ToyConfig, course_curves, recipes
+#
+#    base = ToyConfig(policy_lr=1e-4, iterations=300)
+#    for alpha_e in (0.1, 1.0, 10.0):
+#        v = float(recipes.eqb_value(2.0, 1.0, alpha_e))  # Q(a'_E) = 2, Q(a~') = 1
+#        finals = course_curves.curves(base.with_(alpha_expert=alpha_e), "erb+eqb", 5)[:, -1]
+#        print(f"alpha_E {alpha_e:4.1f}: V_EQB(2, 1) = {v:.4f} (max 2, mean + alpha_E log 2 = "
+#              f"{1.5 + alpha_e * np.log(2):.4f}); final return {finals.mean():.2f}")
+#    ```
+#
+#    A small α_E gives the hard maximum: V_EQB(2, 1) = 2.0000 at α_E = 0.1 (2.3133 at 1). A
+#    large α_E gives the average plus α_E log 2: 8.4440 at α_E = 10, against 1.5 + 10 log 2 =
+#    8.4315 (the rest, (Q_E − Q_π)² / (8 α_E), vanishes as α_E grows). On the tree at
+#    η_π = 1e-4 the final return of ERB+EQB is 1.80 at α_E = 0.1, 2.12 at 1 and 4.58 at 10: the
+#    large α_E adds up to 10 log 2 = 6.9 to every target on an expert row, and on the tree that
+#    optimism only speeds the learner up (on Hopper, notebook 6, the optimistic part of EQB is
+#    what its critic drifts with).
+#
+#    </details>
+#
 # 4. In the brute-force cell, put the expert's Q far below the policy's: what does the
 #    meta-policy do then, and what does that protect the critic from?
+#
+#    <details><summary>Hint</summary>
+#
+#    Add a row such as `(1.0, -5.0, 1.0)` to the list of the brute-force cell, and recall the
+#    bounds of the soft maximum: never below the better of the two Q values.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import meta_policy, recipes
+#
+#    q_policy, q_expert, alpha = 1.0, -5.0, 1.0
+#    w_grid, v_grid = meta_policy.brute_force_meta_value(q_policy, q_expert, alpha)
+#    w_closed = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
+#    v_closed = float(recipes.eqb_value(q_expert, q_policy, alpha))
+#    print(f"w {w_closed:.5f} (grid {w_grid:.5f}), V {v_closed:.6f} (grid {v_grid:.6f})")
+#    ```
+#
+#    With Q(ã') = 1 and Q(a'_E) = −5 the meta-policy plays the policy's action with weight
+#    w = 0.99753 (the grid agrees) and the value is 1.002476, the policy's Q plus a negligible
+#    log(1 + e^−6) = 0.0025. The meta-policy simply ignores an expert action that the critic
+#    values poorly, so a bad or outdated demonstration (or an expert next action that the
+#    current learned reward does not favour) can never pull the target below what the policy's
+#    own action is worth: V_EQB ≥ max(Q(a'_E), Q(ã')).
+#
+#    </details>

@@ -199,10 +199,153 @@ print(f"slowest redraw: {max(shaky_panel.redraw_seconds):.3f} s")
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The numbers in the
+# solutions were measured with the package at the settings shown, and they are deterministic for
+# the given seeds.
+#
 # 1. Turn off the parent action (`parent_action=False`): nobody can recover now. Does BC still
 #    lose to IRL, and why (or why not)?
+#
+#    <details><summary>Hint</summary>
+#
+#    Change `base` only; the cell "What each learner does off the path" reads the climb-back
+#    action, which no longer exists, so skip it. Without a way back, what is the best policy
+#    under shaky hands, and which learner copies it most directly?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, course_curves, train
+#    from toytree.claims import plateau
+#
+#    base = ToyConfig(shaky=0.2, parent_action=False, policy_lr=1e-2, iterations=300,
+#                     eval_episodes=100)
+#    path = TreeMDP().first_node[:6]
+#    for method in ["bc", "maxentirl", "erb", "erb+eqb"]:
+#        values = plateau(course_curves.curves(base, method, 5))
+#        snapshot = train(base, method, seed=0, snapshot_iterations=(300,)).snapshots[300]
+#        print(f"{method:10s} plateau {values.mean():.2f} +- {values.std():.2f}, "
+#              f"pi(left | path) {snapshot.policy(path)[:, 0].round(2)}")
+#    print(f"always left under shaky hands: {sum(0.82**k for k in range(1, 7)):.2f}")
+#    ```
+#
+#    No: BC wins now. Its plateau is 3.15 ± 0.00, ERB+EQB's 2.90 ± 0.00, ERB's 2.84 ± 0.01 and
+#    MaxEntIRL's 1.31 ± 0.20. Without a way back, a slip can only be survived by not slipping,
+#    so the best policy is to choose left at every path node, which earns
+#    0.82 + 0.82² + ... + 0.82⁶ = 3.17 (each executed action is leftmost with probability
+#    0.8 + 0.2/10 = 0.82). That is exactly the expert's policy, and BC copies it (it goes left
+#    with probability 1.00 at every level after rounding, seed 0). The states off the path,
+#    which BC knows nothing about, no longer matter: nothing there leads back to a reward. The
+#    IRL learners' policies stay soft at the deep levels (ERB goes left with probability 0.82
+#    and 0.65 at the last two), which costs them return.
+#
+#    </details>
+#
 # 2. BC's policy on the path is better than the IRL learners' early on. Plot the first 50
 #    iterations: which method is ahead, and when does the order change?
+#
+#    <details><summary>Hint</summary>
+#
+#    The cached curves hold every iteration: slice them, `curves[:, :51]`, and hand the slices
+#    to `plots.curves_drawing`. To find the crossing, compare the mean curves over the seeds.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from IPython.display import HTML, display
+#
+#    from toytree import ToyConfig, course, course_curves, expert_return, plots
+#
+#    METHODS = ["bc", "maxentirl", "erb", "erb+eqb"]
+#    base = ToyConfig(shaky=0.2, parent_action=True, policy_lr=1e-2, iterations=300,
+#                     eval_episodes=100)
+#    first_50 = {m: course_curves.curves(base, m, 5)[:, :51] for m in METHODS}
+#    fig, caption = plots.curves_drawing(first_50, expert_return(base), "the first 50 iterations")
+#    display(course.show(fig), HTML(caption))
+#    mean = {m: course_curves.curves(base, m, 5).mean(axis=0) for m in METHODS}
+#    for m in ("erb", "erb+eqb"):
+#        ahead = mean[m] > mean["bc"]
+#        print(f"{m} ahead of bc from iteration {ahead.argmax()}, and behind it after that "
+#              f"{(~ahead[ahead.argmax():]).sum()} times")
+#    ```
+#
+#    BC leads from the first iteration: it reaches half of the expert's return at iteration
+#    19 ± 3, ERB+EQB at 26 ± 1 and ERB at 38 ± 1 (the table under the figure, 5 seeds), and
+#    MaxEntIRL stays near 0.14 all along. ERB+EQB's mean curve passes BC's at iteration 28 and
+#    ERB's at iteration 43, and neither falls behind BC again up to iteration 300. BC has no
+#    reward to learn: from its first batch it climbs log π(a_E | s_E) on the expert's states,
+#    while the IRL learners' critics can prefer left only once the learned reward has grown
+#    (by at most 0.01 per iteration).
+#
+#    </details>
+#
 # 3. Give BC a slower learning rate (`policy_lr=1e-3`). Is BC's plateau a matter of speed?
+#
+#    <details><summary>Hint</summary>
+#
+#    Try a faster rate too, and give the slow one more iterations. If speed were the issue, the
+#    faster rate would end higher.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#    from toytree.claims import plateau
+#
+#    base = ToyConfig(shaky=0.2, parent_action=True, policy_lr=1e-2, iterations=300,
+#                     eval_episodes=100)
+#    for eta, iterations in [(1e-1, 300), (1e-2, 300), (1e-3, 300), (1e-3, 1000)]:
+#        config = base.with_(policy_lr=eta, iterations=iterations)
+#        values = plateau(course_curves.curves(config, "bc", 5))
+#        print(f"bc, policy_lr {eta:.0e}, {iterations:4d} iterations: "
+#              f"plateau {values.mean():.2f} +- {values.std():.2f}")
+#    ```
+#
+#    No. BC's plateau is 3.44 ± 0.04 at `policy_lr=1e-1`, 3.41 ± 0.03 at `1e-2` and 3.08 ± 0.03
+#    at `1e-3` after 300 iterations; with 1000 iterations the slow rate gets to 3.37 ± 0.02. A
+#    slower rate only takes longer to reach the same ceiling, and a faster one does not raise
+#    it: it stays below ERB (3.78 ± 0.07) and ERB+EQB (3.84 ± 0.07) at `1e-2`. The ceiling comes
+#    from the states BC never trains on: off the path its policy stays uniform, so after a slip
+#    it chooses to climb back with probability 1/11 only.
+#
+#    </details>
+#
 # 4. `ToyConfig(parent_return="final")` scores an episode by where it *ends* on the path instead
 #    of the deepest level it reached. Which learners does that change, and why?
+#
+#    <details><summary>Hint</summary>
+#
+#    With the absorbing leaf an episode runs to the time limit. Where is a learner at the end of
+#    it if it walked the path to the leaf, and where if it touched a path level and then kept
+#    wandering (and climbing)?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#    from toytree.claims import plateau
+#
+#    base = ToyConfig(shaky=0.2, parent_action=True, policy_lr=1e-2, iterations=300,
+#                     eval_episodes=100)
+#    for method in ["bc", "maxentirl", "erb", "erb+eqb"]:
+#        deepest = plateau(course_curves.curves(base, method, 5)).mean()
+#        final = plateau(course_curves.curves(base.with_(parent_return="final"), method, 5)).mean()
+#        print(f"{method:10s} plateau: deepest {deepest:.2f}, final {final:.2f}")
+#    ```
+#
+#    Only MaxEntIRL changes: its plateau halves, from 0.68 to 0.34. BC (3.41 and 3.40), ERB
+#    (3.78 and 3.77) and ERB+EQB (3.84 and 3.83) hardly move. A learner that walks down the path
+#    reaches the leaf and stays there until the time limit (the leaf is absorbing), so where it
+#    ends is as deep as it ever got. MaxEntIRL's policy is still close to uniform, and the
+#    parent action is one of its 11 actions: its episodes reach a path level, then climb back
+#    above it, and end shallower than their deepest point.
+#
+#    </details>

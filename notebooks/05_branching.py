@@ -118,10 +118,115 @@ print(f"slowest redraw: {max(branching_panel.redraw_seconds):.3f} s")
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The numbers in the
+# solutions were measured with the package at the settings shown, and they are deterministic for
+# the given seeds.
+#
 # 1. Combine this notebook with notebook 3: at $b = 15$, set `policy_lr=1e-4`. Is EQB's
 #    advantage over ERB bigger or smaller than at $b = 10$?
+#
+#    <details><summary>Hint</summary>
+#
+#    Change `base` to `ToyConfig(policy_lr=1e-4, iterations=...)`; the slider and the gains cell
+#    then use it at every branching factor. Compare ERB+EQB − ERB at b = 10 and b = 15, and
+#    also look at how much both earn.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, course_curves
+#
+#    METHODS = ["maxentirl", "erb", "erb+eqb"]
+#    base = ToyConfig(policy_lr=1e-4, iterations=300)
+#    for b in (10, 15):
+#        runs = course_curves.method_curves(base.with_(branching=b), METHODS, 5)
+#        final = {m: c[:, -1].mean() for m, c in runs.items()}
+#        print(f"b = {b}: " + "  ".join(f"{m} {v:.2f}" for m, v in final.items())
+#              + f"  erb+eqb - erb {final['erb+eqb'] - final['erb']:+.2f}")
+#    ```
+#
+#    In final return after 300 iterations it is smaller at b = 15: +1.08 (MaxEntIRL 0.12, ERB
+#    0.17, ERB+EQB 1.25) against +1.71 at b = 10 (0.24, 0.42, 2.12). Both bootstrapped learners
+#    earn less on the wider tree, and ERB has barely left the uniform policy's return (0.07 at
+#    b = 15), so relative to ERB the lead is larger: 7.4 times ERB's return against 5.1 times.
+#    Notebook 3's first item has the same runs and the longer committed study, which by area
+#    under the curve over 1000 iterations finds the lead larger at b = 15.
+#
+#    </details>
+#
 # 2. Make the tree deeper instead of wider (`depth=8`). Which hurts MaxEntIRL more: one more
 #    level, or a larger $b$?
+#
+#    <details><summary>Hint</summary>
+#
+#    The expert's return is the depth, so compare shares of it. A random walk completes the
+#    path once in b to the power depth episodes: 15⁶ is about 10⁷, the same as one more level
+#    at b = 10. Look at seed 0's policy along the path too.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, course_curves, train
+#
+#    for b, depth in [(10, 6), (10, 7), (10, 8), (15, 6)]:
+#        config = ToyConfig(branching=b, depth=depth, iterations=300)
+#        for method in ("maxentirl", "erb"):
+#            final = course_curves.curves(config, method, 5)[:, -1].mean()
+#            share = final / depth
+#            print(f"b = {b}, depth {depth}: {method:9s} {final:.2f} of {depth} ({share:.0%})")
+#        path = TreeMDP(branching=b, depth=depth).first_node[:depth]
+#        snapshot = train(config, "maxentirl", seed=0, snapshot_iterations=(300,)).snapshots[300]
+#        print("   maxentirl pi(left | path):", snapshot.policy(path)[:, 0].round(2))
+#    ```
+#
+#    After 300 iterations MaxEntIRL earns 19% of the expert's return at b = 10 and depth 6, 14%
+#    with one more level, 10% with two more, and 12% at b = 15. So the larger b hurts more than
+#    one more level, although the random-walk odds are about the same, and about as much as two
+#    more levels (which make those odds 10 times worse). The policies say why: MaxEntIRL only
+#    learns the top of the path in this budget. A deeper tree slows those top levels a little
+#    (left at the root with probability 0.75, 0.71 and 0.69 at depth 6, 7 and 8) and adds levels
+#    it never reaches anyway (0.10, uniform, below level 2); a wider tree makes the top levels
+#    themselves harder to find (0.60 at the root and 0.13 at level 1 for b = 15, against 0.75
+#    and 0.39). ERB does not mind either: 77%, 81%, 84% and 77%.
+#
+#    </details>
+#
 # 3. ERB's final return changes little between $b = 5$ and $b = 15$ while MaxEntIRL's
 #    collapses. Find the reason in the ERB batch: which part of it does not get harder to fill
 #    when $b$ grows?
+#
+#    <details><summary>Hint</summary>
+#
+#    `recipes.erb_split(100, 0.5)` says how a batch is split, and `TreeMDP(b, 6).expert_demo()`
+#    what the expert half is drawn from. Does either depend on b?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    from toytree import ToyConfig, TreeMDP, course_curves, recipes
+#
+#    print("expert and learner rows of a batch of 100:", recipes.erb_split(100, 0.5))
+#    for b in (5, 10, 15):
+#        demo = TreeMDP(branching=b, depth=6).expert_demo()
+#        config = ToyConfig(branching=b, iterations=300)
+#        erb = course_curves.curves(config, "erb", 5)[:, -1].mean()
+#        maxent = course_curves.curves(config, "maxentirl", 5)[:, -1].mean()
+#        print(f"b = {b:2d}: demonstration nodes {demo.node}, "
+#              f"erb {erb:.2f}, maxentirl {maxent:.2f}")
+#    ```
+#
+#    The expert half. Every ERB batch holds 50 expert rows and 50 learner rows, and the expert
+#    rows are drawn from the same six transitions down the path whatever b is (only the node
+#    numbers change: 0, 1, 6, 31, 156, 781 at b = 5; 0, 1, 16, 241, 3616, 54241 at b = 15). So
+#    the critic and the actor see the whole path in practically every batch, at every b. Only
+#    the learner half depends on exploration, and that is all MaxEntIRL has: its final return
+#    falls from 2.60 at b = 5 to 1.16 at b = 10 and 0.74 at b = 15, while ERB's is 4.75, 4.63
+#    and 4.64.
+#
+#    </details>

@@ -266,10 +266,142 @@ if live_rows:
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. These items train
+# SAC on MuJoCo, which takes minutes, so the solutions were not run for you: they say what the
+# committed runs under `results/mujoco/` show (and which file holds it) and what to look for in
+# your own run, which has one seed and short iterations.
+#
 # 1. Run the live cell with `LIVE_ITERATIONS = 20` during a break. After how many iterations
 #    does ERB+EQB pass half of the expert's return, and MaxEntIRL?
+#
+#    <details><summary>Hint</summary>
+#
+#    Compare environment steps (the `env steps` the cell prints), not iterations: a live
+#    iteration is `LIVE_SAC_STEPS = 1000` SAC steps, a committed run's iteration 5000. Half of
+#    the shipped expert's deterministic return is printed in the expert cell (its
+#    `deterministic return` divided by 2).
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    Set `LIVE_ITERATIONS = 20` in the live cell and run it and the report cell after it; the
+#    report's "Iterations to 50%" table answers the question for your run. The closest committed
+#    run is `results/mujoco/idp_smoke/` (its `README.md` and `report/report.md`): the same task
+#    and expert (deterministic return 9359.6), MaxEntIRL, seed 0, six iterations of 5000 steps
+#    each. There ERB+EQB passed half of the expert's return at iteration 2 (10,000 steps) and
+#    90% at iteration 3, then fell back (1958, 7513, 5809); MaxEntIRL stayed near 40-45 and did
+#    not pass half in six iterations (30,000 steps). Your 20 short iterations are 20,000 steps,
+#    so expect MaxEntIRL not to get there either, and ERB+EQB to pass half at some point, maybe
+#    not for good: one seed can pass a level and fall back.
+#
+#    </details>
+#
 # 2. Add `"erb"` to the bootstraps of the live run: is the gain from ERB or from EQB here?
+#
+#    <details><summary>Hint</summary>
+#
+#    Change the loop to `for bootstrap in ("none", "erb", "erb+eqb"):`; the report cell then
+#    has a row for each. The committed Hopper runs have all three, and the Hopper stability
+#    study has ERB on the current code.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    for bootstrap in ("none", "erb", "erb+eqb"):
+#        ...  # the body of the live cell's loop, unchanged
+#    ```
+#
+#    (the rest of the live cell unchanged; it runs half as long again). On Hopper the committed
+#    runs say the gain is EQB's. In `results/mujoco/Hopper-v5/report/report.md` (3 seeds, written
+#    before two fixes that its README lists) only ERB+EQB reaches half of the expert's return on
+#    every seed (iterations 5, 3 and 1); MaxEntIRL and ERB each get there on one seed of three
+#    (iterations 18 and 5), and only ERB+EQB reaches 90% (5, 3, 4). Over the last 5 iterations
+#    MaxEntIRL is at 38% of the expert, ERB at 46% and ERB+EQB at 71% (ERB+EQB ran 40
+#    iterations, the others 60). On the current code
+#    (`results/mujoco/Hopper-v5-eqb-stability/README.md`), ERB (`no-next-action`, ERB bit for
+#    bit) never reaches 90% in 20 iterations on either seed and ends at 22% of the expert,
+#    against 59% for the paper's EQB. No ERB-only run on InvertedDoublePendulum is committed:
+#    your live run is the first answer for this task, with one seed.
+#
+#    </details>
+#
 # 3. The paper raises EQB's entropy weight on expert rows to $\alpha_E = 1$ (Appendix B) while
 #    SAC keeps $\alpha = 0.2$. Set `alpha_expert=0.2` in `IRLConfig` and compare.
+#
+#    <details><summary>Hint</summary>
+#
+#    Run ERB+EQB twice, with `alpha_expert=1.0` and `0.2`, into different folders, so the
+#    report shows both (it names the second `maxentirl/erb+eqb [alpha_E=0.2]`). What does α_E do
+#    to the soft maximum's bonus (notebook 3)?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    In the live cell, replace the loop header and the two lines that use `bootstrap`:
+#
+#    ```python
+#    for bootstrap, alpha_e in [("none", 1.0), ("erb+eqb", 1.0), ("erb+eqb", 0.2)]:
+#        name = f"{bootstrap} alpha_E={alpha_e:g}"
+#        config = IRLConfig(
+#            env=LIVE_ENV,
+#            demos=str(experts[LIVE_ENV]),
+#            bootstrap=bootstrap,
+#            alpha_expert=alpha_e,
+#            seed=0,
+#            iterations=LIVE_ITERATIONS,
+#            sac_steps=LIVE_SAC_STEPS,
+#            random_steps=course.sized(1000, 100),
+#            learner_episodes=course.sized(2, 1),
+#            horizon=course.sized(1000, 100),
+#            eval_episodes=course.sized(2, 1),
+#            device="cpu",
+#            out=str(live_dir / name.replace(" ", "_")),
+#        )
+#        live_rows[name] = run_irl(config, progress=True).rows()
+#    ```
+#
+#    On Hopper the committed study (`results/mujoco/Hopper-v5-eqb-stability/README.md`,
+#    variant `alpha-expert-0.2`, 2 seeds × 20 iterations) answers it: with α_E = 0.2 EQB is no
+#    faster than ERB. Neither seed reaches 90% of the expert's return, and the last 5
+#    iterations are at 20% of the expert (ERB: 22%), against the paper's α_E = 1, which reaches
+#    90% at iterations 5 and 3 and is at 59% over its last 5 iterations. The soft maximum's
+#    bonus is at most α_E log 2: 0.69 per step at α_E = 1, only 0.14 at 0.2. No committed
+#    InvertedDoublePendulum run has `alpha_expert=0.2`, so your live run is new data, one seed.
+#
+#    </details>
+#
 # 4. From a terminal: `python -m mujoco_exp irl -h` lists every knob of the run, with f-IRL's
 #    defaults.
+#
+#    <details><summary>Hint</summary>
+#
+#    Run it from the repository root with the virtual environment active. Find the options of
+#    the two recipes, the one that picks f-IRL's objective, and the ones that set how long an
+#    iteration is.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    Every option is a field of `IRLConfig` with dashes for underscores (`--alpha-expert` is
+#    `alpha_expert`), so whatever the notebook sets, the command line can too. The recipes:
+#    `--bootstrap {none,erb,erb+eqb}` (default `none`), `--expert-fraction` (0.5),
+#    `--alpha-expert` (1.0), `--eqb-value` (the paper's `soft-max` and the ablations of
+#    notebook 3) and `--eqb-without-next-action` (the plumbing check). The loop:
+#    `--objective {maxentirl,fkl,rkl,js}`, `--iterations` (200), `--sac-steps` (5000 per
+#    iteration), `--learner-episodes` (10), `--expert-episodes` (4) and `--horizon` (1000).
+#    SAC: `--alpha` (0.2), `--auto-alpha`, `--lr` (0.001), `--batch-size` (100), `--gamma`
+#    (0.99), `--tau` (0.005). The reward: `--reward-net`, `--reward-lr` (0.0001),
+#    `--reward-clamp` (10) and `--freeze-reward`. A run from the terminal, for example:
+#
+#    ```bash
+#    python -m mujoco_exp irl --env InvertedDoublePendulum-v5 \
+#        --demos experts/InvertedDoublePendulum-v5/demos.npz --bootstrap erb+eqb \
+#        --iterations 6 --out runs/idp
+#    ```
+#
+#    </details>
