@@ -391,22 +391,22 @@ else:
 # (`mujoco_exp.report.LEVELS`). `results/mujoco/Hopper-v5/` holds our runs; its README says
 # how they were run and which fixes they predate (`report` marks them `[r(s) mlp]`). The
 # paper's numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the
-# same), read by `toytree.reproduction.paper_iterations`; the paper ran Hopper-v2 with its own
+# same), read by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own
 # expert. The runs are read, counted and drawn by `mujoco_exp.report` and
 # `mujoco_exp.headline` (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows
 # the full report of every study.
 
 # %%
-from mujoco_exp import headline
+from mujoco_exp import headline, studies
 from mujoco_exp import report as mj
 
 HOPPER = MUJOCO_DIR / "Hopper-v5"
 with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
     hopper = mj.load_groups([str(HOPPER)])
-paper = reproduction.paper_iterations(hopper[0].env)
+paper = studies.paper_iterations(hopper[0].env)
 ours = {
     g.bootstrap: {
-        level: reproduction.Iterations.from_first(
+        level: studies.Iterations.from_first(
             mj.first_reach(g.det.mean(0), level * g.expert), g.det.shape[1]
         )
         for level in mj.LEVELS
@@ -484,7 +484,7 @@ display(Markdown("\n".join(mj.final_table(hopper))))
 
 # %% [markdown]
 # **Recompute.** Every committed run again, from its own `config.json`
-# (`toytree.reproduction.rerun_configs`; options a run predates get the value it used), by
+# (`mujoco_exp.studies.rerun_configs`; options a run predates get the value it used), by
 # `mujoco_exp.sweep` in one process per core, into `runs/paper-reproduced/` (resumable: run the
 # cell again and each run continues where it stopped), then the same table. The rerun runs the
 # current code, so what the README says was fixed since stays fixed. At smoke size it reruns
@@ -498,7 +498,7 @@ from mujoco_exp.sweep import sweep
 
 def recorded_cost(folder: Path) -> str:
     """What the committed runs under ``folder`` recorded for their iterations."""
-    seconds, iterations, runs = reproduction.committed_seconds(folder)
+    seconds, iterations, runs = studies.committed_seconds(folder)
     return (
         f"{runs} runs, {iterations} iterations, {seconds / 3600:.1f} core-hours, "
         f"{seconds / iterations:.0f} s per iteration"
@@ -509,14 +509,14 @@ QUEUE_COST = reproduction.documented(MUJOCO_DIR / "QUEUE.md", "a Hopper-v5 itera
 rerun_root = (
     Path(tempfile.mkdtemp(prefix="mujoco-rerun-")) if SMOKE else ROOT / "runs" / "paper-reproduced"
 )
-SMOKE_RUN = course.sized({}, reproduction.SMOKE_IRL)
-hopper_tasks = reproduction.rerun_configs(
+SMOKE_RUN = course.sized({}, studies.SMOKE_IRL)
+hopper_tasks = studies.rerun_configs(
     HOPPER, rerun_root / HOPPER.name, ROOT, seeds=course.sized(None, {0}), **SMOKE_RUN
 )
 display(
     Markdown(
         reproduction.recompute_note(
-            [reproduction.irl_command(task, ROOT) for task in hopper_tasks]
+            [studies.irl_command(task, ROOT) for task in hopper_tasks]
             + [f"python -m mujoco_exp report {rerun_root / HOPPER.name} --out REPORT_DIR"],
             [
                 (
@@ -563,7 +563,7 @@ stability_dir = figure_dir / "stability"
 stability_dir.mkdir()
 for figure in mj.plot_diagnostics(stability_groups, stability_dir):
     display(Image(filename=str(figure)))
-queue = reproduction.queued_runs(STABILITY / "queue.txt")
+queue = studies.queued_runs(STABILITY / "queue.txt")
 header = ["variant", "seed", "iterations queued", "iterations in metrics.csv", "status"]
 rows = [[r.name, r.seed, r.iterations, r.rows, r.status] for r in queue]
 display(Markdown(reproduction.markdown_table(header, rows)))
@@ -609,7 +609,7 @@ display(
 # and of its ERB reference (`no-next-action`).
 
 # %%
-stability_tasks = reproduction.rerun_configs(
+stability_tasks = studies.rerun_configs(
     STABILITY,
     rerun_root / STABILITY.name,
     ROOT,
@@ -622,7 +622,7 @@ display(
         reproduction.recompute_note(
             ["bash results/mujoco/queue.sh results/mujoco/Hopper-v5-eqb-stability/queue.txt"]
             + ["# or one run each:"]
-            + [reproduction.irl_command(task, ROOT) for task in stability_tasks],
+            + [studies.irl_command(task, ROOT) for task in stability_tasks],
             [
                 (
                     "recorded by the committed runs (metrics.csv, iteration_s)",
@@ -658,10 +658,10 @@ else:
 # committed Hopper runs recorded.
 
 # %%
-studies = reproduction.study_status(MUJOCO_DIR)
-hopper_seconds, hopper_iterations, _ = reproduction.committed_seconds(HOPPER)
+all_studies = studies.study_status(MUJOCO_DIR)
+hopper_seconds, hopper_iterations, _ = studies.committed_seconds(HOPPER)
 rows = []
-for s in studies:
+for s in all_studies:
     to_go = sum(r.iterations - r.rows for r in s.queued if r.status != "done")
     if not s.queued:
         status = "run (no queue)"
@@ -674,7 +674,7 @@ for s in studies:
 header = ["study", "runs with results", "queued runs", "not run yet", "iterations to go"]
 header += ["core-hours to go (at Hopper's cost)", "status"]
 display(Markdown(reproduction.markdown_table(header, rows)))
-not_run_studies = [s.name for s in studies if s.queued and not s.runs_with_results]
+not_run_studies = [s.name for s in all_studies if s.queued and not s.runs_with_results]
 print(f"Not run yet: {', '.join(not_run_studies) or 'none'}.")
 
 # %% [markdown]

@@ -1,4 +1,4 @@
-"""toytree.reproduction: the committed results read back, documented costs quoted, reruns."""
+"""toytree.reproduction: the toy's committed results read back, documented costs quoted."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from toytree import reproduction
-from toytree.reproduction import Iterations
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results"
@@ -66,84 +65,6 @@ def test_the_diagnosis_returns_parse_from_its_output():
         reproduction.parse_diagnosis("settings only\n")
 
 
-def test_iterations_show_and_order_with_censoring():
-    assert str(Iterations(84.0)) == "84" and str(Iterations(60.0, True)) == "> 60"
-    assert Iterations.from_first(float("nan"), 40) == Iterations(40.0, True)
-    assert Iterations.from_first(6.0, 40) == Iterations(6.0)
-    assert math.isnan(Iterations(40.0, True).as_first()) and Iterations(6.0).as_first() == 6.0
-    four, seven, more_than_60 = Iterations(4.0), Iterations(7.0), Iterations(60.0, True)
-    assert four.ahead_of(seven) is True and seven.ahead_of(four) is False
-    assert four.ahead_of(Iterations(4.0)) is None
-    assert four.ahead_of(more_than_60) is True and more_than_60.ahead_of(four) is False
-    assert Iterations(60.0).ahead_of(more_than_60) is True  # 60 < "more than 60"
-    assert Iterations(70.0).ahead_of(more_than_60) is None  # 70 against 61, 62, ...: unknown
-    assert more_than_60.ahead_of(Iterations(70.0)) is None
-    assert more_than_60.ahead_of(Iterations(200.0, True)) is None
-
-
-def test_the_paper_iterations_are_the_headline_tables_as_iterations():
-    from mujoco_exp.headline import PAPER_CENSORED, PAPER_ITERATIONS
-
-    hopper = reproduction.paper_iterations("Hopper-v5")
-    assert sorted(hopper) == ["erb", "erb+eqb", "none"]
-    for bootstrap, levels in hopper.items():
-        assert sorted(levels) == [0.5, 0.7, 0.9]
-        for level, value in zip(sorted(levels), PAPER_ITERATIONS["Hopper"][bootstrap], strict=True):
-            if math.isinf(value):
-                assert levels[level] == Iterations(PAPER_CENSORED[("Hopper", bootstrap)], True)
-            else:
-                assert levels[level] == Iterations(value)
-    assert reproduction.paper_iterations("InvertedPendulum-v5") == {}
-
-
-def write_metrics(folder: Path, seconds: list[str]) -> None:
-    folder.mkdir(parents=True)
-    rows = ["iteration,det_return_mean,iteration_s"]
-    rows += [f"{k + 1},1.0,{s}" for k, s in enumerate(seconds)]
-    (folder / "metrics.csv").write_text("\n".join(rows) + "\n")
-
-
-def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
-    study = tmp_path / "study"
-    study.mkdir()
-    (study / "queue.txt").write_text(
-        "# a comment: NAME SEED FLAGS\npaper 0\npaper 1\n\n"
-        "# skipped 0 --eqb-value entropy-kept\nlong 0 --bootstrap none --iterations 60\n"
-    )
-    write_metrics(study / "paper" / "seed0", ["40"] * 20)
-    write_metrics(study / "paper" / "seed1", ["50", "60", ""])  # a row still being written
-    (tmp_path / "queued-only").mkdir()
-    (tmp_path / "queued-only" / "queue.txt").write_text("none 0 --iterations 5\n")
-    (tmp_path / "empty").mkdir()
-    runs = reproduction.queued_runs(study / "queue.txt")
-    assert [(r.name, r.seed, r.iterations, r.rows, r.status) for r in runs] == [
-        ("paper", 0, 20, 20, "done"),
-        ("paper", 1, 20, 3, "partial"),
-        ("long", 0, 60, 0, "not run yet"),
-    ]
-    studies = {s.name: s for s in reproduction.study_status(tmp_path)}
-    assert sorted(studies) == ["queued-only", "study"]  # "empty" holds neither runs nor queue
-    assert studies["study"].runs_with_results == 2
-    assert [r.name for r in studies["study"].not_run] == ["long"]
-    assert studies["queued-only"].runs_with_results == 0
-    assert [(r.name, r.iterations) for r in studies["queued-only"].not_run] == [("none", 5)]
-    assert reproduction.committed_seconds(study) == (40 * 20 + 50 + 60, 22, 2)
-    assert reproduction.committed_seconds(tmp_path / "empty") == (0.0, 0, 0)
-
-
-def test_the_committed_study_folders_have_a_status():
-    studies = {s.name: s for s in reproduction.study_status(RESULTS / "mujoco")}
-    assert studies["Hopper-v5"].runs_with_results > 0 and not studies["Hopper-v5"].queued
-    stability = studies["Hopper-v5-eqb-stability"]
-    assert len(stability.queued) == len(
-        [
-            line
-            for line in (stability.path / "queue.txt").read_text().splitlines()
-            if line.strip() and not line.startswith("#")
-        ]
-    )
-
-
 def test_documented_quotes_the_clause_of_a_cost(tmp_path):
     path = tmp_path / "README.md"
     path.write_text(
@@ -191,44 +112,6 @@ def test_curves_difference_matches_curves_by_their_columns():
     assert reproduction.curves_difference(ours, committed) == pytest.approx(0.25)
     assert math.isnan(reproduction.curves_difference(curves([[0.0, 1.0]], (0,)), committed))
     assert math.isnan(reproduction.curves_difference(curves([[0.0, 1.0, 2.0]], (7,)), committed))
-
-
-def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path):
-    from mujoco_exp.cli import build_parser
-    from mujoco_exp.config import IRLConfig
-    from toytree.configcli import config_from_args
-
-    hopper = RESULTS / "mujoco" / "Hopper-v5"
-    tasks = reproduction.rerun_configs(hopper, tmp_path / "hopper", ROOT)
-    assert len(tasks) == len(list(hopper.glob("*/seed*/config.json")))
-    first = tasks[0]
-    relative = Path(first.out).relative_to(tmp_path / "hopper")
-    committed = (hopper / relative / "config.json").read_text()
-    assert '"reward_net"' not in committed  # these runs predate the option ...
-    assert all(t.reward_net == "mlp" for t in tasks)  # ... and used the plain MLP
-    assert Path(first.demos) == ROOT / "experts" / "Hopper-v5" / "demos.npz"
-    smoke = reproduction.rerun_configs(
-        RESULTS / "mujoco" / "Hopper-v5-eqb-stability",
-        tmp_path / "stability",
-        ROOT,
-        variants={"paper", "hard-max"},
-        seeds={0},
-        **reproduction.SMOKE_IRL,
-    )
-    assert sorted(Path(t.out).relative_to(tmp_path / "stability").parts[0] for t in smoke) == [
-        "hard-max",
-        "paper",
-    ]
-    assert all(t.seed == 0 and t.iterations == 1 and t.reward_net == "firl" for t in smoke)
-    assert {t.eqb_value for t in smoke} == {"soft-max", "hard-max"}
-    # the printed command line gives the same config back
-    for task in [first, *smoke]:
-        command = reproduction.irl_command(task, ROOT)
-        assert str(ROOT) not in command.replace(str(tmp_path), "")
-        args = build_parser().parse_args(command.split()[3:])
-        again = config_from_args(args, IRLConfig)
-        expected = {**vars(task), "demos": str(Path(task.demos).relative_to(ROOT))}
-        assert vars(again) == expected
 
 
 def test_tree_grid_holds_the_claims_measures_in_the_figure_order():
