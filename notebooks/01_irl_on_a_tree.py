@@ -18,8 +18,9 @@
 #
 # The paper's toy problem (Section 6) is a tree. Every episode starts at the root and walks down
 # one branch per step; the reward is given only for the **leftmost** action on the **leftmost**
-# path. The expert always goes left. A learner that explores at random almost never finds that
-# path, which is exactly what makes the inner RL loop of inverse RL slow.
+# path. The expert always goes left. A learner that explores at random walks the whole path once
+# in $b^{d}$ episodes (a million on the paper's tree). Whether that is what makes the inner RL loop
+# of inverse RL slow here is a question this notebook measures at its end.
 #
 # In this notebook: the tree as an environment, the expert's demonstration, the two loops of
 # MaxEntIRL and the tabular learner, and a picture of the tree coloured by what the learner
@@ -137,6 +138,7 @@ print(
 
 # %%
 import ipywidgets as widgets
+from IPython.display import HTML, display
 
 tree_panel = course.SliderPanel(
     widgets.SelectionSlider(
@@ -161,13 +163,51 @@ paper_result = train(
 fig, caption = plots.learning_tree_drawing(
     paper_tree, paper_result, paper_config.iterations, colour_by="q"
 )
-print(caption.replace("&pi;", "pi"))
+display(HTML(caption))
 course.show(fig)
 
+# %%
+paper_pi_left = paper_result.snapshots[paper_config.iterations].policy(paper_tree.first_node[:6])
+print(
+    f"after {paper_config.iterations} iterations: true return {paper_result.returns[-1]:.2f} of "
+    f"{paper_tree.depth}; pi(leftmost) at the root {paper_pi_left[0, 0]:.2f}, at the last level "
+    f"{paper_pi_left[-1, 0]:.2f} (uniform: {1 / paper_tree.branching:.2f})"
+)
+
 # %% [markdown]
-# Plain MaxEntIRL on the paper's tree is slow: after the whole run the deep levels are still
-# nearly uniform, because the learner has to stumble on each leftmost action before its critic
-# can value it. The next two notebooks are about the two recipes that fix this.
+# Plain MaxEntIRL on the paper's tree is slow: the line above gives its return after the whole
+# run and how far its policy has moved from uniform at the top and at the bottom of the path. The
+# next two notebooks are about the two recipes that speed it up.
+#
+# ## An off-the-shelf agent with the true reward
+#
+# Is finding the path the hard part? Stable-Baselines3's DQN, with its default settings, learns
+# the paper's tree from the **true** reward, with no expert, for as many environment steps as
+# the MaxEntIRL learner above took (10 rollouts of 6 steps per iteration). It sees a node as the
+# actions that lead to it from the root (`gymnasium.make("toytree/Tree-v0", branching=10,
+# depth=6, observation="path")`: a million nodes are too many to one-hot encode).
+
+# %%
+from toytree.off_the_shelf import dqn_true_reward_curve, learner_env_steps
+
+budget = learner_env_steps(paper_config)
+dqn = dqn_true_reward_curve(paper_config, steps=budget, seed=0, evaluations=course.sized(6, 2))
+for steps, dqn_return in zip(dqn.steps, dqn.returns, strict=True):
+    print(f"DQN, true reward, after {steps:6d} steps: greedy return {dqn_return:.0f}")
+solved = dqn.steps[dqn.returns >= paper_tree.depth]
+print(
+    f"MaxEntIRL after the same {budget} steps: true return {paper_result.returns[-1]:.2f}; DQN "
+    + (f"walks the whole path from step {solved[0]} on" if len(solved) else "never walks it")
+)
+
+# %% [markdown]
+# On this tree the true reward pays every correct step, so an agent can learn the path one level
+# at a time: once the levels above are right, the next one is a 1-in-10 guess. The lines above
+# say whether DQN got there within the budget (with `COURSE_SMOKE` the budget is far too short).
+# At full size it does, and then exploring the tree is not, by itself, what makes the toy's inner
+# loop slow. The toy's learner takes small, soft steps of its policy ($\eta_\pi$)
+# towards a critic of a reward that is itself still being learned; notebook 3 shows how much that
+# step size decides, and EQB is the recipe aimed at it.
 #
 # ## A check: the critic against soft value iteration
 #

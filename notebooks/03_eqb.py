@@ -216,6 +216,28 @@ print(
 closest = min(maxent_gap, key=maxent_gap.get)
 print(f"MaxEntIRL ends closest to ERB at eta_pi {closest:.1e}: {maxent_gap[closest]:+.2f} behind.")
 
+# %% [markdown]
+# The paper's Figure 3 runs 1000 iterations, and its text says that at the slow policy EQB
+# reaches the expert much sooner than ERB. The claims report (`python -m toytree claims`, its
+# committed output `results/toytree/claims.txt`) checks that on the toy's full grid; the box
+# quotes it.
+
+# %%
+from toytree.reproduction import parse_claims
+
+claims = parse_claims((course.repo_root() / "results" / "toytree" / "claims.txt").read_text())
+claim_a = next(c for c in claims.claims if c.key == "a")
+course.paper_vs_toy(
+    f"{claim_a.statement} (checked as: {claim_a.rule}).",
+    [*claim_a.measured, "verdict: " + ("PASS" if claim_a.passed else "FAIL")],
+)
+
+# %% [markdown]
+# How to read the box: T90 is the number of iterations to 90% of the expert's return, and the
+# check asks ERB to take at least 1.5 times as many as ERB+EQB. Where the toy falls short of
+# that, EQB's gain shows instead in how high the curve is along the way (the area under the
+# curve, claim (b) of the same report, and the advantage printed above the box).
+
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the
 # slider put back where the text left it.

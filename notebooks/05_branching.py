@@ -107,6 +107,21 @@ for method in ("erb", "erb+eqb"):
         + (" -> grows with b" if grows else " -> does not grow steadily with b")
     )
 
+# %% [markdown]
+# The claims report checks the same claim on the toy's full grid (1000 iterations, 5 seeds, three
+# policy learning rates), averaged over the learning rates; the box quotes its committed output
+# with the rate-by-rate gains.
+
+# %%
+from toytree.reproduction import parse_claims
+
+claims = parse_claims((course.repo_root() / "results" / "toytree" / "claims.txt").read_text())
+claim_c = next(c for c in claims.claims if c.key == "c")
+course.paper_vs_toy(
+    f"{claim_c.statement} (checked as: {claim_c.rule}).",
+    [*claim_c.measured, "verdict: " + ("PASS" if claim_c.passed else "FAIL")],
+)
+
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the
 # slider put back where the text left it.

@@ -10,6 +10,7 @@ which makes a redraw a plain, timeable function call.
 from __future__ import annotations
 
 import base64
+import html
 import io
 import math
 import os
@@ -73,6 +74,19 @@ def show(fig: Figure) -> Any:
     from IPython.display import Image
 
     return Image(figure_png(fig), width=figure_width_px(fig))
+
+
+def paper_vs_toy(paper: str, toy: Sequence[str]) -> Any:
+    """A bordered box for a notebook: what the paper says (``paper``), then what this toy
+    measures (``toy``, one line each, computed by the caller from the committed results)."""
+    from IPython.display import HTML
+
+    lines = "".join(f"<li>{html.escape(line)}</li>" for line in toy)
+    return HTML(
+        "<div class='course-paper-vs-toy' style='border: 2px solid #b35900; border-radius: 6px;"
+        " padding: 4px 12px; margin: 8px 0'><p><b>The paper vs this toy.</b> "
+        f"<i>The paper:</i> {html.escape(paper)}</p><p><i>This toy:</i></p><ul>{lines}</ul></div>"
+    )
 
 
 def in_notebook_kernel() -> bool:
