@@ -6,11 +6,12 @@
 # (--env, --demos, --bootstrap, --objective, --iterations). Every run resumes where it
 # stopped, so running the queue again continues it; a run whose metrics.csv already holds all
 # its iterations is skipped (committed runs carry no checkpoint, so it would start over).
-# Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS]   (ITERATIONS default 20)
+# Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS [LANE]]   (ITERATIONS default 20;
+# LANE 0 or 1 runs that lane only, on its core, so a lane can start when its core is free)
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 . .venv/bin/activate
-queue=$1 iters=${2:-20} dir=$(dirname "$1")
+queue=$1 iters=${2:-20} only=${3:-} dir=$(dirname "$1")
 lane() {  # lane index
   local k=0
   grep -v '^#' "$queue" | while read -r name seed flags; do
@@ -30,6 +31,7 @@ lane() {  # lane index
     k=$((k + 1))
   done
 }
-lane 0 > "$dir/lane0.log" 2>&1 &
-lane 1 > "$dir/lane1.log" 2>&1 &
+for k in 0 1; do
+  [[ -z $only || $only == "$k" ]] && lane "$k" > "$dir/lane$k.log" 2>&1 &
+done
 wait
