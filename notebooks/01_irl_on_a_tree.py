@@ -19,8 +19,9 @@
 # The paper's toy problem (Section 6) is a tree. Every episode starts at the root and walks down
 # one branch per step; the reward is given only for the **leftmost** action on the **leftmost**
 # path. The expert always goes left. A learner that explores at random walks the whole path once
-# in $b^{d}$ episodes (a million on the paper's tree). Whether that is what makes the inner RL loop
-# of inverse RL slow here is a question this notebook measures at its end.
+# in $b^{d}$ episodes (a million on the paper's tree; a cell below counts them). Whether that is
+# what makes the inner RL loop of inverse RL slow here is a question this notebook measures at
+# its end.
 #
 # In this notebook: the tree as an environment, the expert's demonstration, the two loops of
 # MaxEntIRL and the tabular learner, and a picture of the tree coloured by what the learner
@@ -61,12 +62,15 @@ while not done:
 # leftmost action $k$ times in a row is $b^{-k}$, so the expected return of the uniform policy is
 # $\sum_{k=1}^{d} b^{-k}$: about 0.49 for this small tree and about 0.11 for the paper's tree
 # ($b = 10$, 6 decisions), whose expert earns 6. Reaching the last reward of the paper's tree by
-# chance takes a million episodes on average.
+# chance takes $b^d$ episodes on average, the last number of each line below.
 
 # %%
 for b, depth in [(3, 4), (10, 6), (15, 6)]:
     uniform = sum(float(b) ** -k for k in range(1, depth + 1))
-    print(f"b = {b:2d}, {depth} decisions: uniform policy earns {uniform:.3f}, the expert {depth}")
+    print(
+        f"b = {b:2d}, {depth} decisions: uniform policy earns {uniform:.3f}, the expert {depth}; "
+        f"a random walk takes the whole path once in {b**depth:,d} episodes"
+    )
 
 # %% [markdown]
 # ## The expert's demonstration
@@ -134,7 +138,8 @@ print(
 # root down**. The reward step raises $r$ on every expert pair alike, but the critic's value of
 # going left at level $k$ adds up the learned rewards of all the path below it (Eq. 11), so the
 # gap between left and the other actions is largest at the root and smallest at the last level,
-# and the policy, which climbs that gap (Eq. 15), goes left at the top first.
+# and the policy, which climbs that gap (Eq. 15), goes left at the top first. The cell after the
+# slider prints both, level by level, and checks the two orders.
 
 # %%
 import ipywidgets as widgets
@@ -148,11 +153,36 @@ tree_panel = course.SliderPanel(
 )
 tree_panel
 
+# %%
+small_path = small.first_node[: small.depth]
+ordered, pi_left = {}, {}
+for i in snapshot_iterations:
+    snap = result.snapshots[i]
+    q = snap.values("q", small_path)
+    gap = q[:, 0] - q[:, 1:].max(axis=1)  # Q(left) minus the best other action's Q
+    ordered[i] = bool(gap.max() > 0 and gap.argmax() == 0 and gap.argmin() == small.depth - 1)
+    pi_left[i] = snap.policy(small_path)[:, 0]
+    print(f"iteration {i:3d}: Q gap by level {np.round(gap, 2)}, pi(left) {pi_left[i].round(2)}")
+since = next((i for i in ordered if all(ordered[j] for j in ordered if j >= i)), None)
+print(
+    "the Q gap is largest at the root and smallest at the last level "
+    + (f"at every iteration shown from {since} on" if since is not None else "not at the end")
+)
+crossing = [next((i for i in pi_left if pi_left[i][k] > 0.5), None) for k in range(small.depth)]
+top_first = crossing[0] is not None and all(c is None or c >= crossing[0] for c in crossing)
+print(
+    "first iteration shown with pi(left) > 1/2, level by level: "
+    + ", ".join("never" if c is None else str(c) for c in crossing)
+    + f" -> the root first: {top_first}"
+)
+
 # %% [markdown]
 # The same learner on the paper's tree ($b = 10$, 6 decisions) is too big to draw whole, so we
 # draw its **spine**: row $k$ shows the $b$ actions at the path node of level $k$ (column 0 is
-# the leftmost action). Colour by $Q(s, a)$ this time: the critic learns the value of the path,
-# the policy follows.
+# the leftmost action). Colour by $Q(s, a)$ this time: the critic learns the value of the path
+# from the top, and the policy follows it. The cell under the figure compares the two level by
+# level: the policy's $\pi(\text{left})$ and the softmax of the critic's $Q$, the policy the
+# critic alone would pick.
 
 # %%
 paper_config = ToyConfig(iterations=course.sized(300, 20))
@@ -167,17 +197,34 @@ display(HTML(caption))
 course.show(fig)
 
 # %%
-paper_pi_left = paper_result.snapshots[paper_config.iterations].policy(paper_tree.first_node[:6])
+paper_snapshot = paper_result.snapshots[paper_config.iterations]
+paper_path = paper_tree.first_node[: paper_tree.depth]
+paper_pi_left = paper_snapshot.policy(paper_path)[:, 0]
+paper_q = paper_snapshot.values("q", paper_path)
+paper_q = np.exp(paper_q - paper_q.max(axis=1, keepdims=True))
+critic_left = paper_q[:, 0] / paper_q.sum(axis=1)  # softmax of Q: the critic's own choice
+uniform_left = 1 / paper_tree.branching
+policy_moved = np.flatnonzero(paper_pi_left > uniform_left + 0.01)
+critic_moved = np.flatnonzero(critic_left > uniform_left + 0.01)
 print(
     f"after {paper_config.iterations} iterations: true return {paper_result.returns[-1]:.2f} of "
-    f"{paper_tree.depth}; pi(leftmost) at the root {paper_pi_left[0, 0]:.2f}, at the last level "
-    f"{paper_pi_left[-1, 0]:.2f} (uniform: {1 / paper_tree.branching:.2f})"
+    f"{paper_tree.depth} ({paper_result.returns[-1] / paper_tree.depth:.0%} of the expert's); "
+    f"pi(leftmost) at the root {paper_pi_left[0]:.2f}, at the last level {paper_pi_left[-1]:.2f} "
+    f"(uniform: {uniform_left:.2f})"
+)
+print(f"pi(left) by level:           {np.round(paper_pi_left, 2)}")
+print(f"softmax of Q(left) by level: {np.round(critic_left, 2)}")
+print(
+    f"moved left of uniform (by more than 0.01): the critic at levels {critic_moved.tolist()}, "
+    f"the policy at levels {policy_moved.tolist()}; where the policy has moved, the critic is "
+    f"further left: {bool(np.all(critic_left[policy_moved] > paper_pi_left[policy_moved]))}"
 )
 
 # %% [markdown]
-# Plain MaxEntIRL on the paper's tree is slow: the line above gives its return after the whole
-# run and how far its policy has moved from uniform at the top and at the bottom of the path. The
-# next two notebooks are about the two recipes that speed it up.
+# Plain MaxEntIRL on the paper's tree is slow: after the whole run its return is the share of the
+# expert's printed above (well under half of it at full size), and its policy has moved from
+# uniform only at the top of the path. The next two notebooks are about the two recipes that
+# speed it up.
 #
 # ## An off-the-shelf agent with the true reward
 #
@@ -203,7 +250,7 @@ print(
 # %% [markdown]
 # On this tree the true reward pays every correct step, so an agent can learn the path one level
 # at a time: once the levels above are right, the next one is a 1-in-10 guess. The lines above
-# say whether DQN got there within the budget (with `COURSE_SMOKE` the budget is far too short).
+# say whether DQN got there within the budget (with `COURSE_SMOKE` the budget is much shorter).
 # At full size it does, and then exploring the tree is not, by itself, what makes the toy's inner
 # loop slow. The toy's learner takes small, soft steps of its policy ($\eta_\pi$)
 # towards a critic of a reward that is itself still being learned; notebook 3 shows how much that
@@ -214,7 +261,8 @@ print(
 # SAC's critic evaluates the soft values of the reward it is given. For the reward table the
 # small learner ended with, soft value iteration (Section 3: $V(s) = \alpha \log \sum_a
 # e^{Q(s,a)/\alpha}$) gives the exact soft-optimal $Q$. Along the expert's path, where the learner
-# has the most data, its critic should be close to it.
+# has the most data, its critic should be close to it; the last line gives the largest
+# difference.
 
 # %%
 final = result.snapshots[config.iterations]
@@ -226,6 +274,8 @@ for level, (q_learned, q_exact) in enumerate(zip(learned_q, exact.q[path, 0], st
     print(
         f"level {level}: learner Q(s, left) = {q_learned:6.3f}, soft value iteration {q_exact:6.3f}"
     )
+gaps = np.abs(learned_q - exact.q[path, 0])
+print(f"largest difference along the path: {gaps.max():.3f} (level {gaps.argmax()})")
 
 # %% [markdown]
 # ## Try this

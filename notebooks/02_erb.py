@@ -16,9 +16,11 @@
 # %% [markdown]
 # # 2. ERB: expert transitions in the replay buffer
 #
-# In notebook 1 plain MaxEntIRL crawled: its critic can only value a leftmost action after the
-# policy has *taken* it, and on the paper's tree ($b = 10$) a learner that takes the first five
-# leftmost actions is rare. Yet the demonstration shows those transitions plainly.
+# In notebook 1 plain MaxEntIRL crawled (the table below shows it again: in this notebook's
+# budget it does not reach half of the expert's return): its critic can only value a leftmost
+# action after the policy has *taken* it, and on the paper's tree ($b = 10$) a uniform learner
+# takes the first five leftmost actions once in $10^5$ episodes. Yet the demonstration shows
+# those transitions plainly.
 # **Expert replay bootstrapping** (ERB, Section 4, Algorithm 1) puts them in the learner's
 # batches: every SAC batch $B_P$ is a fixed fraction of expert transitions $B_E$ and the rest
 # learner transitions, with the total batch size unchanged,
@@ -80,8 +82,31 @@ HTML(table)
 # %% [markdown]
 # With ERB the critic sees the expert's transitions from the first batch on, so $Q(s, \text{left})$
 # rises along the whole path at once, and the policy step pulls the policy left at every level
-# of the path in parallel. MaxEntIRL has to wait for the policy to stumble onto each level.
-#
+# of the path in parallel, the last level slowest (its next node is a leaf, so its target is the
+# learned reward alone). MaxEntIRL has to wait for the policy to stumble onto each level. The
+# cell below looks inside seed 0 early in the run: the critic's gap between left and the best
+# other action, and the policy's $\pi(\text{left})$, at each level of the path.
+
+# %%
+from toytree import TreeMDP, train
+
+path = TreeMDP(branching=base.branching, depth=base.depth).first_node[: base.depth]
+early = (base.iterations // 30, base.iterations // 6)
+uniform = 1 / base.branching
+for method in ("maxentirl", "erb"):
+    snapshots = train(base, method, seed=0, snapshot_iterations=early).snapshots
+    for i in early:
+        q = snapshots[i].values("q", path)
+        gap = q[:, 0] - q[:, 1:].max(axis=1)
+        left = snapshots[i].policy(path)[:, 0]
+        print(
+            f"{method:9s} iteration {i:2d}: Q gap {np.round(gap, 2)}, pi(left) {left.round(2)}\n"
+            f"{'':9s} the critic prefers left at {int((gap > 0).sum())} of {len(path)} levels, "
+            f"the policy has moved left of uniform (by more than 0.05) at levels "
+            f"{np.flatnonzero(left > uniform + 0.05).tolist()}"
+        )
+
+# %% [markdown]
 # ## The expert fraction
 #
 # The paper uses half expert and half learner transitions and, in its MuJoCo ablation
@@ -119,18 +144,33 @@ same = np.array_equal(
     course_curves.curves(base, "maxentirl", SEEDS),
 )
 print("ERB at fraction 0 is MaxEntIRL, bit for bit:", same)
+from toytree.levels import first_at_or_above
+
+final_of, half_of = {}, {}
 for f in FRACTIONS:
-    final = course_curves.curves(fraction_config(f), "erb", SEEDS)[:, -1]
-    print(f"expert fraction {f:4.2f}: final return {final.mean():.2f} +- {final.std():.2f}")
+    runs = course_curves.curves(fraction_config(f), "erb", SEEDS)
+    final_of[f] = runs[:, -1].mean()
+    half = first_at_or_above(runs, 0.5 * expert_return(base))
+    half_of[f] = np.inf if np.isnan(half).any() else half.mean()
+    print(
+        f"expert fraction {f:4.2f}: final return {final_of[f]:.2f} +- {runs[:, -1].std():.2f}, "
+        "half of the expert's return at iteration "
+        + (f"{half_of[f]:.0f}" if np.isfinite(half_of[f]) else f"> {base.iterations}")
+        + " (mean over seeds)"
+    )
+fastest = min(FRACTIONS, key=lambda f: (half_of[f], -final_of[f]))
+highest = max(FRACTIONS, key=final_of.get)
+print(f"fastest to half of the expert: fraction {fastest}; highest final return: {highest}")
 
 # %% [markdown]
 # **Look at fraction 1.** In this tabular toy, a batch of expert transitions only is not worse:
-# it is the fastest. The paper explains its MuJoCo result with the missing "normalising force":
-# without learner samples nothing lowers the critic's values on non-expert states, and with a
-# neural network those values float up with the expert's. A *table* does not generalise: a state
-# the batch never holds keeps its initial value, so the toy cannot show that failure. What the
-# learner transitions still bring here shows up once the learner leaves the path, which the
-# shaky hands of notebook 4 make it do.
+# it is the fastest and ends highest (the last line above). The paper explains its MuJoCo
+# result with the missing "normalising force": without learner samples nothing lowers the
+# critic's values on non-expert states, and with a neural network those values float up with
+# the expert's. A *table* does not generalise: a state the batch never holds keeps its initial
+# value, so the toy cannot show that failure. What the learner transitions still bring here
+# shows up once the learner leaves the path, which the shaky hands of notebook 4 make it do (the
+# first item of Try this below measures it).
 
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the

@@ -31,7 +31,8 @@
 # **Expert Q bootstrapping** (EQB, Section 5) uses both.
 #
 # This notebook derives EQB's target, checks the closed form numerically, and then shows with
-# the main slider, the policy learning rate $\eta_\pi$, when EQB helps: when the policy is slow.
+# the main slider, the policy learning rate $\eta_\pi$, when EQB helps most: when the policy is
+# slow.
 
 # %%
 from toytree import course, course_curves, meta_policy, plots
@@ -71,7 +72,8 @@ print("smoke mode" if SMOKE else "full size")
 #
 # Each dot below is the closed form (Eq. 21 for $w$, Eq. 10 for the value) on the objective it
 # maximises. When the expert's action is worth more, $w$ moves towards the expert; when the two
-# are equal, $w = 1/2$ and the value is the larger Q plus $\alpha \log 2$.
+# are equal, $w = 1/2$ and the value is the larger Q plus $\alpha \log 2$ (the first and the third
+# line of the brute-force check below show both).
 
 # %%
 course.show(plots.meta_policy_figure(q_policy=1.0, q_gaps=[-1.0, 0.0, 1.0, 2.0], alpha=1.0))
@@ -142,14 +144,10 @@ print(
 # that cannot keep up with its critic, like an actor network on a hard $Q$ surface. The slider is
 # logarithmic, from $10^{-4}$ to $10^{-1}$; the paper shows $10^{-2}, 10^{-3}, 10^{-4}$.
 #
-# What to look at: start at the slow end, $\eta_\pi = 10^{-4}$. After 300 iterations ERB has
-# hardly left the uniform policy: its critic sees the expert's transitions, but its targets on
-# the path use the policy's own next actions, which are still nearly random, so the values it
-# learns along the path stay low. ERB+EQB's targets on expert states use the expert's next
-# action whenever that is worth more, so its critic rises along the path regardless and pulls
-# the slow policy after it. Then slide right. Does EQB's lead shrink as the policy gets faster,
-# and is MaxEntIRL behind everywhere? Do not guess: the cell after the slider measures both, at
-# every position.
+# What to look at: start at the slow end, $\eta_\pi = 10^{-4}$, and compare ERB with ERB+EQB
+# (the cell after the slider looks inside both). Then slide right. Does EQB's lead shrink as the
+# policy gets faster, and is MaxEntIRL behind everywhere? Do not guess: the cell after that
+# measures both, at every position.
 #
 # All positions are computed first (5 seeds each, cached); moving the slider only redraws.
 
@@ -187,6 +185,37 @@ eta_panel = course.SliderPanel(
 eta_panel
 
 # %% [markdown]
+# At the slow end ERB is far from the expert at the end of the run: its critic sees the expert's
+# transitions, but its targets on the path use the policy's own next actions, which are still far
+# from the expert's, so the values it learns along the path stay lower than ERB+EQB's.
+# ERB+EQB's targets on expert states use the expert's next action whenever that is worth more,
+# so its critic rises higher along the path and pulls the slow policy further left, from the top
+# of the path down. The cell compares the two on seed 0 at the end of the run, level by level
+# (at the last level the next node is a leaf, where EQB changes nothing).
+
+# %%
+from toytree import TreeMDP, expert_return, train
+
+slow = eta_config(ETAS[0])
+path = TreeMDP(branching=slow.branching, depth=slow.depth).first_node[: slow.depth]
+inside = {}
+for method in ("erb", "erb+eqb"):
+    result = train(slow, method, seed=0, snapshot_iterations=(slow.iterations,))
+    snapshot = result.snapshots[slow.iterations]
+    inside[method] = (snapshot.values("q", path)[:, 0], snapshot.policy(path)[:, 0])
+    print(
+        f"{method:8s} eta_pi {slow.policy_lr:.0e}, iteration {slow.iterations}: true return "
+        f"{result.returns[-1]:.2f} of {expert_return(slow):g}; along the path Q(left) "
+        f"{inside[method][0].round(2)}, pi(left) {inside[method][1].round(2)}"
+    )
+q_higher = np.flatnonzero(inside["erb+eqb"][0] > inside["erb"][0] + 0.01)
+further_left = np.flatnonzero(inside["erb+eqb"][1] > inside["erb"][1] + 0.01)
+print(
+    f"ERB+EQB's Q(left) is higher than ERB's at levels {q_higher.tolist()}, its policy further "
+    f"left at levels {further_left.tolist()} (levels 0-{len(path) - 1}, 0 the root)"
+)
+
+# %% [markdown]
 # The numbers behind the slider, every position at once: the final true return of each method,
 # EQB's advantage over ERB, and for how many of the iterations ERB+EQB's mean curve is below
 # ERB's. The sentences under the table are computed from it.
@@ -214,7 +243,10 @@ print(
     + " as eta_pi grows."
 )
 closest = min(maxent_gap, key=maxent_gap.get)
-print(f"MaxEntIRL ends closest to ERB at eta_pi {closest:.1e}: {maxent_gap[closest]:+.2f} behind.")
+print(
+    f"MaxEntIRL ends behind ERB at every position: {all(g > 0 for g in maxent_gap.values())}; "
+    f"closest at eta_pi {closest:.1e}, where ERB - MaxEntIRL = {maxent_gap[closest]:+.2f}."
+)
 
 # %% [markdown]
 # The paper's Figure 3 runs 1000 iterations, and its text says that at the slow policy EQB
@@ -236,7 +268,14 @@ course.paper_vs_toy(
 # How to read the box: T90 is the number of iterations to 90% of the expert's return, and the
 # check asks ERB to take at least 1.5 times as many as ERB+EQB. Where the toy falls short of
 # that, EQB's gain shows instead in how high the curve is along the way (the area under the
-# curve, claim (b) of the same report, and the advantage printed above the box).
+# curve, claim (b) of the same report, whose measured lines the next cell prints, and the
+# advantage printed above the box).
+
+# %%
+claim_b = next(c for c in claims.claims if c.key == "b")
+print(f"claim (b): {claim_b.statement} -> {'PASS' if claim_b.passed else 'FAIL'}")
+for line in claim_b.measured:
+    print("  " + line)
 
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the
@@ -286,8 +325,9 @@ STUDY_VARIANTS = [
     "entropy-kept",
 ]
 auc_of = {k: float(np.mean(v)) for k, v in study.items()}
+ETA_GRID = (1e-4, 1e-3, 1e-2)
 for b in (10, 15):
-    for eta in (1e-4, 1e-3, 1e-2):
+    for eta in ETA_GRID:
         print(
             f"b = {b}, eta_pi {eta:.0e}: "
             + "  ".join(f"{v} {auc_of[(b, eta, v)]:.3f}" for v in STUDY_VARIANTS)
@@ -302,17 +342,44 @@ print(
     f"({from_action / gain:.0%} of it), the bonus without a'_E {from_bonus:+.3f} "
     f"({from_bonus / gain:.0%})."
 )
+ABLATIONS = ["hard-max", "minus-log2", "sac-plus-bonus"]
+for branching in (10, 15):
+    area = {v: auc_of[(branching, eta, v)] for v in ["erb", "paper", *ABLATIONS]}
+    kept = {v: (area[v] - area["erb"]) / (area["paper"] - area["erb"]) for v in ABLATIONS}
+    print(
+        f"b = {branching}, eta_pi {eta:.0e}: share of EQB's gain each keeps: "
+        + ", ".join(f"{v} {s:.0%}" for v, s in kept.items())
+        + f"\n  a'_E alone (hard max) keeps most of it: {kept['hard-max'] > 0.5}; the bonus alone "
+        f"keeps less than a'_E alone: {0 < kept['sac-plus-bonus'] < kept['hard-max']}; each "
+        f"keeps part of it (more than none, less than all): {all(0 < s < 1 for s in kept.values())}"
+    )
+by_eta = {
+    branching: {
+        e: auc_of[(branching, e, "paper")] - auc_of[(branching, e, "erb")] for e in ETA_GRID
+    }
+    for branching in (10, 15)
+}
+print(
+    "EQB's gain over ERB by eta_pi: "
+    + "; ".join(
+        f"b = {br}: " + ", ".join(f"{e:.0e} {g:+.3f}" for e, g in gains.items())
+        for br, gains in by_eta.items()
+    )
+    + " -> largest at the slowest policy at both b: "
+    f"{all(max(g, key=g.get) == min(ETA_GRID) for g in by_eta.values())}"
+)
 
 # %% [markdown]
 # On the tree the expert's next action does most of the work at the slow policy, where EQB
-# matters; the bonus alone helps less (the numbers above).
+# matters most; the bonus alone helps less (the last lines above).
 #
 # ## The same question on Hopper
 #
-# `results/mujoco/Hopper-v5-eqb-stability/` ran the same ablations in `mujoco_exp` on
-# Hopper-v5 (MaxEntIRL, 20 iterations, 2 seeds each; notebook 6 has the full study and its
-# diagnostics). The measure there is speed *and* staying: the first iteration at 90% of the
-# expert's deterministic return, and the share of the later iterations still at 90%.
+# `results/mujoco/Hopper-v5-eqb-stability/` runs the same ablations in `mujoco_exp` on
+# Hopper-v5 (MaxEntIRL, 2 seeds per variant, 20 iterations queued per run; the table prints how
+# many iterations each variant has so far; notebook 6 has the full study and its diagnostics).
+# The measure there is speed *and* staying: the first iteration at 90% of the expert's
+# deterministic return, and the share of the later iterations still at 90%.
 
 # %%
 import contextlib
@@ -338,9 +405,10 @@ else:
     print("The Hopper study has no runs yet.")
 
 # %% [markdown]
-# Read the two sets of numbers side by side: on the tree the bonus without $a'_E$
-# (`sac-plus-bonus`) and the soft maximum without its bonus (`hard-max`, `minus-log2`) each
-# keep part of EQB's gain, and the expert's action keeps most of it. The Hopper table above says
+# Read the two sets of numbers side by side: on the tree (at $\eta_\pi = 10^{-4}$, the shares
+# printed under the tree's table) the bonus without $a'_E$ (`sac-plus-bonus`) and the
+# soft maximum without its bonus (`hard-max`, `minus-log2`) each keep part of EQB's gain, and the
+# expert's action keeps most of it. The Hopper table above says
 # for each variant whether it gets to the expert at all and whether it stays; the study's README
 # (`results/mujoco/Hopper-v5-eqb-stability/README.md`) says what the two disagree on, with
 # these numbers.

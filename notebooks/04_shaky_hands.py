@@ -23,7 +23,8 @@
 #
 # BC copies the expert's actions on the expert's states and knows nothing anywhere else, so once
 # the shaky hands push it off the path it wanders. IRL learns from the learner's own rollouts
-# too, in the real dynamics: its critic finds out that climbing back is worth something.
+# too, in the real dynamics: its critic can find out that climbing back is worth something. The
+# cell "What each learner does off the path" below measures both.
 
 # %%
 from toytree import course, course_curves, plots
@@ -45,25 +46,29 @@ from toytree import ToyConfig, TreeMDP, train
 
 shaky_tree = TreeMDP(branching=10, depth=6, shaky=0.2, parent_action=True)
 shaky_tree.reset(seed=0)
-slips, steps = 0, 0
-for _ in range(course.sized(2000, 200)):
+slips, steps, clean, episodes = 0, 0, 0, course.sized(2000, 200)
+for _ in range(episodes):
     shaky_tree.reset()
-    done = False
+    done, slipped = False, []
     while not done:
         _, _, terminated, truncated, info = shaky_tree.step(0)  # always choose leftmost
-        slips += info["executed_action"] != 0
-        steps += 1
+        slipped.append(info["executed_action"] != 0)
         done = terminated or truncated
+    slips += sum(slipped)
+    steps += len(slipped)
+    clean += not any(slipped[: shaky_tree.depth])
+slip = 0.2 * (1 - 1 / shaky_tree.n_actions)
+print(f"slipped on {slips / steps:.3f} of {steps} steps (expected {slip:.3f})")
 print(
-    f"slipped on {slips / steps:.3f} of {steps} steps "
-    f"(expected {0.2 * (1 - 1 / shaky_tree.n_actions):.3f})"
+    f"episodes with no slip in their first {shaky_tree.depth} steps: {clean / episodes:.2f} "
+    f"(expected {(1 - slip) ** shaky_tree.depth:.2f})"
 )
 
 # %% [markdown]
-# Even a learner that always *chooses* left reaches the bottom of the path only if it does not
-# slip six times in a row, or if it climbs back after a slip. The true return with the parent
-# action pays each level of the path once per episode (going up and down cannot farm reward), so
-# the best return is still 6.
+# Even a learner that always *chooses* left reaches the bottom of the path only if none of its
+# six steps down slips (the second line above: about 30% of the episodes), or if it climbs back
+# after a slip. The true return with the parent action pays each level of the path once per
+# episode (going up and down cannot farm reward), so the best return is still 6.
 #
 # ## Four learners under shaky hands
 #
@@ -111,26 +116,38 @@ print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES
 #
 # Two places tell the learners apart. **Off the path**, at a child of a path node where a slip
 # lands the learner, the right move is to climb back (action $b$). BC never trained on such a
-# state, so its policy there is still uniform, $1/(b+1) \approx 0.09$; the IRL learners have
-# visited those states in their own rollouts. **At the last path node** the expert takes the last
-# leftmost action, into a leaf. Here the leaf is *absorbing*, as in f-IRL's MuJoCo setup: the
-# episode runs on to the time limit, the learner stays at the leaf, and the leaf's learned
-# reward (high: the expert's demonstration sits there until the end) counts on every remaining
-# step (`ToyConfig.absorbing_leaf`). The cell prints, for each learner, how often it climbs back
-# and how often it takes the leftmost action along the path.
+# state, so its policy there is still uniform, $1/(b+1) \approx 0.09$; the IRL learners visit
+# such states in their own rollouts, as far down the path as their policies get. **At the last
+# path node** the expert takes the last leftmost action, into a leaf. Here the leaf is
+# *absorbing*, as in f-IRL's MuJoCo setup: the episode runs on to the time limit, the learner
+# stays at the leaf, and the leaf's learned reward (high: the expert's demonstration sits there
+# until the end) counts on every remaining step (`ToyConfig.absorbing_leaf`). The cell prints,
+# for each learner, how often it takes the leftmost action along the path, and at the off-path
+# children how many it has visited, how often it climbs back there, and at how many its critic
+# values climbing back above every other action.
 
 # %%
 iterations = base.iterations
 off_path = shaky_tree.first_node[1 : base.depth] + 1  # the second child of each path node
 last = shaky_tree.first_node[base.depth - 1]  # the path node just above the leaves
+up = base.branching  # the climb-back action, with the parent action only
+if not base.parent_action:
+    print("parent_action=False: no climb-back action exists, so only P(left | on the path) shows")
 for method in METHODS:
     snapshot = train(base, method, seed=0, snapshot_iterations=(iterations,)).snapshots[iterations]
-    climb = snapshot.policy(off_path)[:, shaky_tree.branching]
     left = snapshot.policy(shaky_tree.first_node[: base.depth])[:, 0]
-    q_left, q_up = snapshot.values("q", [last])[0, [0, shaky_tree.branching]]
+    print(f"{method:10s} P(left | on the path)        {np.round(left, 2)}")
+    if not base.parent_action:
+        continue
+    climb = snapshot.policy(off_path)[:, up]
+    q_off = snapshot.values("q", off_path)
+    visited = int(np.isin(off_path, snapshot.nodes).sum())
+    prefers = int((q_off[:, up] > np.delete(q_off, up, axis=1).max(axis=1)).sum())
+    q_left, q_up = snapshot.values("q", [last])[0, [0, up]]
     print(
-        f"{method:10s} P(climb back | off the path) {np.round(climb, 2)}\n"
-        f"{'':10s} P(left | on the path)        {np.round(left, 2)}\n"
+        f"{'':10s} P(climb back | off the path) {np.round(climb, 2)}\n"
+        f"{'':10s} of these {len(off_path)} off-path children: visited {visited}, its critic "
+        f"values climbing back above every other action at {prefers}\n"
         f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}"
     )
 
@@ -141,10 +158,27 @@ for method in METHODS:
 # (`absorbing_leaf=False`), the IRL learners stop short of the last reward: with the entropy
 # weight $\alpha = 1$ every step that is not the last earns an entropy bonus, so under their own
 # learned reward climbing back up at the last path node is worth more than finishing (the soft
-# optimum; the hard optimum goes down). `diagnostics/shaky_hands.py` measures it at 1000
-# iterations; the cell compares the two conventions for ERB on this notebook's budget.
+# optimum). For ERB and ERB+EQB the hard optimum ($\alpha \to 0$) still goes down; MaxEntIRL's
+# learned reward pays for going up and down, so even its hard optimum climbs back.
+# `diagnostics/shaky_hands.py` measures this at 1000 iterations, and the cell prints those Q
+# values from its committed output (`results/toytree/shaky_hands_diagnosis.txt`); then it
+# compares the two conventions for ERB on this notebook's budget, with ERB's own critic at the
+# last path node.
 
 # %%
+from toytree import reproduction
+
+diagnosis = (course.repo_root() / "results" / "toytree" / "shaky_hands_diagnosis.txt").read_text()
+print("terminal leaf, 1000 iterations, seed 0 (the committed diagnosis), at the last path node:")
+for method, by_alpha in reproduction.parse_diagnosis_optima(diagnosis).items():
+    print(
+        f"  {method:9s} "
+        + "; ".join(
+            f"alpha {alpha:g}: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f} -> "
+            + ("climbs back" if q_up > q_left else "goes down")
+            for alpha, (q_left, q_up) in by_alpha.items()
+        )
+    )
 terminal = base.with_(absorbing_leaf=False)
 for name, config in (("absorbing leaf", base), ("terminal leaf", terminal)):
     snapshot = train(config, "erb", seed=0, snapshot_iterations=(iterations,)).snapshots[iterations]
@@ -154,14 +188,21 @@ for name, config in (("absorbing leaf", base), ("terminal leaf", terminal)):
         f"{name:15s} ERB: P(left | last path node) {snapshot.policy([last])[0, 0]:.2f}, "
         f"plateau {erb_plateau:.2f} (BC {bc_plateau:.2f})"
     )
+    if config.parent_action:
+        q_left, q_up = snapshot.values("q", [last])[0, [0, up]]
+        print(
+            f"{'':15s} its critic there: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f} -> "
+            f"climbing back is worth more: {q_up > q_left}"
+        )
 
 # %% [markdown]
 # ## The slider: how shaky
 #
-# At 0 there is no covariate shift: BC only has to copy six actions and does. Move right and
-# watch two things: how fast BC's curve drops with every slip it cannot recover from, and whether
-# the IRL learners, which can learn the recovery, lose less. The table after the slider has the
-# final returns at every position.
+# At 0 there is no covariate shift: BC only has to copy six actions and does (the first line of
+# the table after the slider). Move right and watch two things: how fast BC's curve drops with
+# every slip it cannot recover from, and whether the IRL learners, which can learn the recovery,
+# lose less. The table after the slider has the final returns at every position, and how much
+# each method loses from the steadiest hands to the shakiest.
 
 # %%
 import ipywidgets as widgets
@@ -183,9 +224,16 @@ shaky_panel = course.SliderPanel(
 shaky_panel
 
 # %%
+finals = {}
 for p in SHAKY:
-    finals = {m: course_curves.curves(shaky_config(p), m, SEEDS)[:, -1].mean() for m in METHODS}
-    print(f"shaky {p:.1f}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals.items()))
+    finals[p] = {m: course_curves.curves(shaky_config(p), m, SEEDS)[:, -1].mean() for m in METHODS}
+    print(f"shaky {p:.1f}: " + "  ".join(f"{m} {v:.2f}" for m, v in finals[p].items()))
+loss = {m: finals[SHAKY[0]][m] - finals[SHAKY[-1]][m] for m in METHODS}
+print(
+    f"final return lost from shaky {SHAKY[0]:.1f} to {SHAKY[-1]:.1f}: "
+    + "  ".join(f"{m} {v:.2f}" for m, v in loss.items())
+    + f"\nERB and ERB+EQB lose less than BC: {loss['bc'] > max(loss['erb'], loss['erb+eqb'])}"
+)
 
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the
@@ -208,9 +256,9 @@ print(f"slowest redraw: {max(shaky_panel.redraw_seconds):.3f} s")
 #
 #    <details><summary>Hint</summary>
 #
-#    Change `base` only; the cell "What each learner does off the path" reads the climb-back
-#    action, which no longer exists, so skip it. Without a way back, what is the best policy
-#    under shaky hands, and which learner copies it most directly?
+#    Change `base` only; the cell "What each learner does off the path" then says that there is
+#    no climb-back action and shows only the policy on the path. Without a way back, what is the
+#    best policy under shaky hands, and which learner copies it most directly?
 #
 #    </details>
 #

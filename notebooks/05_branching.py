@@ -31,17 +31,24 @@ print("smoke mode" if SMOKE else "full size")
 # ## How rare the path is
 #
 # The expected number of uniformly random episodes until one walks the whole path is $b^d$;
-# the tree's size (in heap layout, internal nodes $\sum_{k<d} b^k$) grows just as fast. The
-# learner's tables only grow with the states it actually visits.
+# the tree's size (in heap layout, internal nodes $\sum_{k<d} b^k = (b^d - 1)/(b - 1)$) grows
+# almost as fast. The learner's tables only grow with the states it actually visits: the last
+# column counts the states a MaxEntIRL learner's tables hold after this notebook's run (seed 0).
 
 # %%
-from toytree import TreeMDP
+from toytree import ToyConfig, TreeMDP, train
 
+RUN = course.sized(300, 30)
 for b in (2, 3, 5, 10, 15):
     tree = TreeMDP(branching=b, depth=6)
+    run = train(
+        ToyConfig(branching=b, iterations=RUN), "maxentirl", seed=0, snapshot_iterations=(RUN,)
+    )
+    held = len(run.snapshots[RUN].nodes)
     print(
         f"b = {b:2d}: {tree.n_internal:>9,d} inner nodes, "
-        f"a random walk completes the path once in {b**6:>10,d} episodes"
+        f"a random walk completes the path once in {b**6:>10,d} episodes; "
+        f"the tables hold {held:,d} states ({held / tree.n_internal:.0%} of the inner nodes)"
     )
 
 # %% [markdown]
@@ -49,13 +56,13 @@ for b in (2, 3, 5, 10, 15):
 #
 # MaxEntIRL, ERB and ERB+EQB at $\eta_\pi = 10^{-3}$, 5 seeds each. Move the slider from $b = 2$
 # (almost no exploration problem) to $b = 15$ (the paper's hard case). Watch MaxEntIRL fall off
-# first and furthest: it has to find every leftmost action itself.
+# first and furthest: it has to find every leftmost action itself. The cell after the next
+# heading measures it: how much final return each method loses from one branching factor to the
+# next.
 
 # %%
 import ipywidgets as widgets
 import numpy as np
-
-from toytree import ToyConfig
 
 SEEDS = course.sized(5, 2)
 METHODS = ["maxentirl", "erb", "erb+eqb"]
@@ -86,10 +93,10 @@ branching_panel
 # which also rewards getting there sooner).
 
 # %%
-gains = {}
+gains, finals = {}, {}
 for b in BRANCHINGS:
     runs = {m: course_curves.curves(branching_config(b), m, SEEDS) for m in METHODS}
-    final = {m: c[:, -1].mean() for m, c in runs.items()}
+    finals[b] = final = {m: c[:, -1].mean() for m, c in runs.items()}
     area = {m: c.mean() for m, c in runs.items()}
     gains[b] = {m: final[m] - final["maxentirl"] for m in ("erb", "erb+eqb")}
     print(
@@ -106,6 +113,20 @@ for method in ("erb", "erb+eqb"):
         + ", ".join(f"{g:+.2f}" for g in by_b)
         + (" -> grows with b" if grows else " -> does not grow steadily with b")
     )
+steps = list(zip(BRANCHINGS, BRANCHINGS[1:], strict=False))
+drops = {m: [finals[a][m] - finals[c][m] for a, c in steps] for m in METHODS}
+for method, values in drops.items():
+    print(
+        f"{method}: final return lost from each b to the next "
+        + ", ".join(f"{a}->{c} {v:+.2f}" for (a, c), v in zip(steps, values, strict=True))
+        + f"; in all {sum(values):+.2f}"
+    )
+most = [max(METHODS, key=lambda m, k=k: drops[m][k]) for k in range(len(steps))]
+print(
+    "the method that loses most at each step: "
+    + ", ".join(most)
+    + f"; MaxEntIRL loses most at every step: {all(m == 'maxentirl' for m in most)}"
+)
 
 # %% [markdown]
 # The claims report checks the same claim on the toy's full grid (1000 iterations, 5 seeds, three

@@ -63,10 +63,11 @@ print("V_EQB on numpy arrays: ", recipes.eqb_value(q_expert.numpy(), q_policy.nu
 import json
 
 ROOT = course.repo_root()
-experts = {}
+experts, expert_det = {}, {}
 for meta_path in sorted((ROOT / "experts").glob("*/demos.json")):
     meta = json.loads(meta_path.read_text())
     experts[meta["env"]] = meta_path.with_suffix(".npz")
+    expert_det[meta["env"]] = meta["expert_det_return_mean"]
     print(
         f"{meta['env']:28s} deterministic return {meta['expert_det_return_mean']:9.1f}, "
         f"stochastic {meta['expert_stoch_return_mean']:9.1f}, "
@@ -83,8 +84,9 @@ if not experts:
 # deterministic return reaches 50%, 70% and 90% of the expert's, for MaxEntIRL alone, with ERB,
 # and with ERB+EQB, over 5 seeds. `python -m mujoco_exp report` prints the same tables for the
 # runs shipped under `results/mujoco/` (each folder's README says what it is and how it was run),
-# with each seed's number and the speed-up over the baseline. Hopper runs take hours on two
-# cores; the cell shows whatever is shipped.
+# with each seed's number and the speed-up over the baseline. Hopper runs take hours: each
+# study's heading gives the core-hours its runs recorded (`iteration_s` in their metrics.csv,
+# one core per run). The cell shows whatever is shipped.
 
 # %%
 import contextlib
@@ -94,6 +96,7 @@ from pathlib import Path
 import numpy as np
 from IPython.display import Image, Markdown, display
 
+from mujoco_exp import studies as mj_studies
 from mujoco_exp.report import report
 
 shipped = ROOT / "results" / "mujoco"
@@ -104,6 +107,9 @@ studies = [
 ]
 for study in studies:  # one report per study: each folder is one experiment
     title = (study / "README.md").read_text().splitlines()[0].lstrip("# ")
+    seconds, iterations, runs = mj_studies.committed_seconds(study)
+    if runs:
+        title += f" ({runs} runs, {iterations} iterations, {seconds / 3600:.1f} core-hours)"
     report_dir = Path(tempfile.mkdtemp(prefix="mujoco-report-"))
     with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
         text = report([str(study)], str(report_dir))
@@ -120,19 +126,46 @@ if not studies:
 
 # %% [markdown]
 # The expert-fraction study (`Hopper-v5-erb-fraction`) ends with batches of expert rows only
-# (fraction 1): there the return collapses and the critic loss grows without bound (its
-# README has the numbers), because no learner row ever pulls down the values of the states off
-# the expert's path. Notebook 2 (`02_erb.ipynb`) moves the same expert fraction on the tree with
-# its slider.
+# (fraction 1, `erb@1`): there the return collapses and the critic loss explodes (its report
+# above, and the cell below, which puts the fractions side by side), because no learner row ever
+# pulls down the values of the states off the expert's path. Notebook 2 (`02_erb.ipynb`) moves
+# the same expert fraction on the tree with its slider.
+
+# %%
+from mujoco_exp.report import FINAL_WINDOW, load_groups
+
+fraction_dir = shipped / "Hopper-v5-erb-fraction"
+if any(fraction_dir.glob("*/seed*/metrics.csv")):
+    with contextlib.chdir(ROOT):
+        fraction_groups = load_groups([str(fraction_dir)])
+    end, loss = {}, {}
+    for g in fraction_groups:
+        end[g.method] = np.nanmean(g.det[:, -FINAL_WINDOW:]) / g.expert
+        loss[g.method] = float(np.nanmean(g.metrics["loss_q"][:, -1]))
+        print(
+            f"{g.method:30s} {g.det.shape[1]} it.: last {FINAL_WINDOW} iterations at "
+            f"{end[g.method]:.0%} of the expert's return, final critic loss {loss[g.method]:.3g}"
+        )
+    lowest, largest = min(end, key=end.get), max(loss, key=loss.get)
+    others = max(v for m, v in loss.items() if m != largest)
+    print(
+        f"lowest return: {lowest}; largest critic loss: {largest}, "
+        f"{loss[largest] / others:.1e} times the next largest"
+    )
+else:
+    print("The expert-fraction study has no runs yet (results/mujoco/Hopper-v5-erb-fraction/).")
 
 # %% [markdown]
 # ## After EQB reaches the expert: the stability study
 #
-# On Hopper the paper's ERB+EQB reaches 90% of the expert's return within a few iterations, as
-# the paper reports, but the paper's tables only count the *first* iteration at a level. The
-# study in `results/mujoco/Hopper-v5-eqb-stability/` asks whether it stays, and which part of
-# EQB is responsible for what happens. Each variant is one documented option of
-# `python -m mujoco_exp irl` (MaxEntIRL, 20 iterations per run, 2 seeds):
+# On Hopper our runs of the paper's ERB+EQB reach 90% of the expert's return within a few
+# iterations, sooner than the paper's run on Hopper-v2 (the Hopper-v5 report above, and the
+# first and the last line of the cell below), but the paper's tables only count the *first*
+# iteration at a level. The study in
+# `results/mujoco/Hopper-v5-eqb-stability/` asks whether it stays, and which part of EQB is
+# responsible for what happens. Each variant is one documented option of
+# `python -m mujoco_exp irl` (MaxEntIRL, 2 seeds, 20 iterations queued per run; the cell prints
+# how many each run has so far):
 #
 # - `paper`: EQB as the paper writes it ($\alpha_E = 1$ on expert rows);
 # - `no-next-action`: EQB with every $a'_E$ ignored, which is ERB bit for bit (a plumbing
@@ -198,11 +231,21 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
             f"{np.mean(reached[steadiest]['stays']):.0%} of the iterations after it gets there "
             "(mean over seeds)."
         )
+    if "maxentirl/erb+eqb" in stability:
+        paper_first = mj_studies.paper_iterations(groups[0].env)["erb+eqb"][0.9]
+        ours_first = stability["maxentirl/erb+eqb"]["first"]
+        print(
+            f"The paper's ERB+EQB (Hopper-v2) first reaches 90% at iteration {paper_first}; ours "
+            "(the paper variant) at "
+            + ", ".join("never" if np.isnan(f) else f"{f:.0f}" for f in ours_first)
+            + f": sooner on every seed: {all(f < paper_first.value for f in ours_first)}."
+        )
 else:
     print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")
 
 # %% [markdown]
-# What the study shows is written, with its numbers, in the study's README; the figure of the
+# The study's README says what the study found when the README was written, with its numbers
+# (the lines above are the folder as it is now, with any run added since); the figure of the
 # diagnostics (critic loss, TD errors on expert and learner rows, Q, the EQB bonus actually
 # added and the learned reward's contrast between expert and learner states) is the report's
 # `Hopper-v5-diagnostics.png`, drawn above with the study's report.
@@ -212,11 +255,14 @@ else:
 #
 # InvertedDoublePendulum-v5 is the cheapest task with a shipped expert. Below, MaxEntIRL without
 # and with ERB+EQB, each for a few iterations of `LIVE_SAC_STEPS` SAC steps (the paper uses 5000
-# steps per iteration; here an iteration is shorter so that the notebook stays under two
-# minutes). That is far too short to learn the task: it shows the loop running and its
-# diagnostics. For a lecture break (about 10 minutes on two cores), set `LIVE_ITERATIONS = 20`.
+# steps per iteration; here an iteration is shorter, to keep the notebook short). It is there to
+# show the loop running and its diagnostics, not to learn the task: the cell prints how close to
+# the expert's return each run gets. For a lecture break, set `LIVE_ITERATIONS = 20`; the cell
+# prints how long that would take, from its own time per iteration.
 
 # %%
+import time
+
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.irl import run_irl
 
@@ -226,6 +272,7 @@ LIVE_SAC_STEPS = course.sized(1000, 200)
 live_dir = Path(tempfile.mkdtemp(prefix="mujoco-live-"))
 live_rows = {}
 if LIVE_ENV in experts:
+    start = time.perf_counter()
     for bootstrap in ("none", "erb+eqb"):
         config = IRLConfig(
             env=LIVE_ENV,
@@ -242,12 +289,20 @@ if LIVE_ENV in experts:
             out=str(live_dir / bootstrap),
         )
         live_rows[bootstrap] = run_irl(config, progress=True).rows()
+    per_iteration = (time.perf_counter() - start) / (2 * LIVE_ITERATIONS)
     for bootstrap, rows in live_rows.items():
         for row in rows:
             print(
                 f"{bootstrap:8s} iteration {row['iteration']}: env steps {row['env_steps']}, "
                 f"deterministic return {float(row['det_return_mean']):8.1f}"
             )
+        best = max(float(row["det_return_mean"]) for row in rows)
+        print(f"{bootstrap:8s} best: {best / expert_det[LIVE_ENV]:.0%} of the expert's return")
+    print(
+        f"the live runs took {2 * LIVE_ITERATIONS * per_iteration:.0f} s, "
+        f"{per_iteration:.0f} s per iteration: LIVE_ITERATIONS = 20 would take about "
+        f"{2 * 20 * per_iteration / 60:.0f} minutes (both runs, at {LIVE_SAC_STEPS} SAC steps)"
+    )
 else:
     print(f"No {LIVE_ENV} expert is shipped (experts/{LIVE_ENV}/demos.npz): live run skipped.")
 

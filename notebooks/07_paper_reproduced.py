@@ -726,10 +726,96 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 # %% [markdown]
 # ## Try this
 #
+# Each item has a hint and a worked solution; open them after you have tried. The answers come
+# from the committed files under `results/` that this notebook reads, and from the toy's
+# recompute cells run at full size.
+#
 # 1. Set `RECOMPUTE = True` and run the toy sections (1 to 3): do the new curves equal the
 #    committed ones, and does `claims` give the same verdicts?
+#
+#    <details><summary>Hint</summary>
+#
+#    Each recompute cell prints the largest difference between its curves and the committed
+#    `curves.csv`, which keeps six decimals: a rerun that is the same bit for bit differs by at
+#    most 5e-7. The claims' recompute cell puts the committed and the recomputed verdicts side by
+#    side. Each recompute cell says first what it costs.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    The same from a terminal (`DIR` any new folder):
+#
+#    ```bash
+#    python -m toytree figures --workers 2 --out DIR
+#    python -m toytree claims --from DIR
+#    python diagnostics/shaky_hands.py
+#    ```
+#
+#    Yes, to the rounding of the file. The tree grid's new curves differ from the committed ones
+#    by at most 5.0e-07, which is the six-decimal rounding of `curves.csv`: the learner is
+#    deterministic for a seed. The shaky-hands curves differ by 0.0e+00 (their Monte-Carlo
+#    returns, over 100 episodes, are multiples of 0.01, which six decimals hold exactly), and the
+#    diagnosis script prints the same text as the committed `shaky_hands_diagnosis.txt`. The
+#    claims on the recomputed curves give the committed verdicts claim by claim, (a) FAIL,
+#    (b) PASS, (c) PASS, (d) PASS: 3 of 4 claims PASS, as in `claims.txt`.
+#
+#    </details>
+#
 # 2. `python -m mujoco_exp report results/mujoco/Hopper-v5 --out /tmp/hopper --iterations 40`
 #    compares the three methods at a common budget. Which of the sentences of section 4 change?
+#
+#    <details><summary>Hint</summary>
+#
+#    `--iterations 40` cuts every run to its first 40 iterations, the length of the ERB+EQB runs
+#    (`results/mujoco/Hopper-v5/README.md`). Which of section 4's numbers depend on where the
+#    MaxEntIRL and ERB runs stop? To get the sentences themselves at that budget, pass
+#    `iterations=40` to `mj.load_groups` in section 4's first cell and run the next one again.
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    ```python
+#    with contextlib.chdir(ROOT):
+#        hopper = mj.load_groups([str(HOPPER)], iterations=40)
+#    ```
+#
+#    Only the speed-ups. ERB+EQB's mean curve reaches 50%, 70% and 90% of the expert's return at
+#    iterations 3, 4 and 6 at either budget, and MaxEntIRL's and ERB's never get there, so no
+#    order changes: of the 9 comparisons, ours agree with the paper's order in 6, disagree in 0
+#    and cannot tell in 3 (ERB against MaxEntIRL at each level: both stopped before it). What
+#    changes is ERB+EQB's speed-up over MaxEntIRL, a lower bound set by where MaxEntIRL stopped:
+#    at the three levels it is > 20.00x, > 15.00x and > 10.00x over MaxEntIRL's 60 iterations,
+#    and it becomes > 13.33x, > 10.00x and > 6.67x over 40 (the paper's: 21.00x, 18.00x and
+#    more than 10.53x). The table of where each run ends now compares the three at the same
+#    iteration, 40: MaxEntIRL at 1187 (37% of the expert's return), ERB at 1375 (43%), ERB+EQB
+#    at 2271 (71%).
+#
+#    </details>
+#
 # 3. `python -m toytree claims --sensitivity` reruns the claims under every alternative of the
 #    choices the paper leaves open (`results/toytree/sensitivity.txt`). Is there a setting under
 #    which claim (a) passes?
+#
+#    <details><summary>Hint</summary>
+#
+#    The committed table answers without a rerun: its first verdict column is claim (a). Then
+#    read claim (a)'s rule in section 3's table: how far is the toy from it, and what limits the
+#    last stretch to 90% of the expert's return for every method alike?
+#
+#    </details>
+#
+#    <details><summary>Solution</summary>
+#
+#    No. Claim (a) FAILs under all 18 settings of the table: the `ToyConfig` defaults and each of
+#    the 17 alternatives (reward weighting, the policy step at expert states, the step
+#    normalisation, EQB's entropy terms, n, the batch size, the iteration budget and the
+#    shaky-hands choices). The rule asks ERB to need at least 1.5 times as many iterations to 90%
+#    of the expert's return as ERB+EQB; with the defaults it needs 1.05 times as many (T90 790
+#    against 752 at b = 10, 855 against 816 at b = 15, `claims.txt`). ERB+EQB is well ahead
+#    mid-run (its area under the curve is 0.081 and 0.105 larger at eta_pi = 1e-4, claim (b)),
+#    but the last stretch to 90% waits for the learned reward of the deepest level, which grows
+#    by at most eta_r = 0.01 per iteration whatever the method.
+#
+#    </details>

@@ -65,6 +65,32 @@ def test_the_diagnosis_returns_parse_from_its_output():
         reproduction.parse_diagnosis("settings only\n")
 
 
+def test_the_diagnosis_optima_parse_from_its_output():
+    optimum = (
+        "  soft optimum at alpha {}, last path node: Q(left, into the leaf) {}, Q(up) {}, "
+        "pi(left) 0.15"
+    )
+    text = "\n".join(
+        [
+            "terminal leaf, seed 0",
+            "",
+            "erb: true return 3.18 at iteration 300, 4.02 at 1000",
+            optimum.format(1, 9.67, 11.37),
+            optimum.format(0.001, 9.67, 9.18),
+            "bc: true return 3.66 at iteration 300, 3.71 at 1000",
+        ]
+    )
+    assert reproduction.parse_diagnosis_optima(text) == {
+        "erb": {1.0: (9.67, 11.37), 0.001: (9.67, 9.18)}
+    }
+    committed = (RESULTS / "toytree" / "shaky_hands_diagnosis.txt").read_text()
+    assert sorted(reproduction.parse_diagnosis_optima(committed)) == ["erb", "erb+eqb", "maxentirl"]
+    with pytest.raises(ValueError, match="no 'soft optimum"):
+        reproduction.parse_diagnosis_optima(text.split("\n  soft")[0])
+    with pytest.raises(ValueError, match="before any"):
+        reproduction.parse_diagnosis_optima("settings\n" + optimum.format(1, 1.0, 2.0))
+
+
 def test_documented_quotes_the_clause_of_a_cost(tmp_path):
     path = tmp_path / "README.md"
     path.write_text(

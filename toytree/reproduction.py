@@ -132,6 +132,33 @@ def parse_diagnosis(text: str) -> tuple[str, dict[str, dict[int, float]]]:
     return lines[0], returns
 
 
+_DIAGNOSIS_OPTIMUM = re.compile(
+    r"^soft optimum at alpha ([\d.e-]+), last path node: "
+    r"Q\(left, into the leaf\) (-?[\d.]+), Q\(up\) (-?[\d.]+), pi\(left\) ([\d.]+)$"
+)
+
+
+def parse_diagnosis_optima(text: str) -> dict[str, dict[float, tuple[float, float]]]:
+    """Per method of ``diagnostics/shaky_hands.py``'s output, the soft-optimal Q values under
+    its learned reward at the last path node, by entropy weight: {alpha: (Q(left, into the
+    leaf), Q(up))}. Methods without such lines (BC has no reward) are left out."""
+    optima: dict[str, dict[float, tuple[float, float]]] = {}
+    method = None
+    for line in text.strip("\n").splitlines()[1:]:
+        found = _DIAGNOSIS_RETURNS.match(line.strip())
+        if found:
+            method = found[1]
+            continue
+        found = _DIAGNOSIS_OPTIMUM.match(line.strip())
+        if found:
+            if method is None:
+                raise ValueError("a 'soft optimum' line before any 'METHOD: true return' line")
+            optima.setdefault(method, {})[float(found[1])] = (float(found[2]), float(found[3]))
+    if not optima:
+        raise ValueError("the diagnosis holds no 'soft optimum at alpha ...' line")
+    return optima
+
+
 def tree_grid(curves: Curves) -> dict[tuple[int, float], dict[str, dict[str, np.ndarray]]]:
     """The tree experiment of ``curves`` by grid point (branching, then eta_pi from the largest,
     the figure's order) and method: ``t90`` and ``auc`` per seed, as ``toytree.claims``

@@ -1,0 +1,291 @@
+"""The notebooks' sentences that hold only at full size, checked at full size.
+
+Every sentence of a course notebook that states a result is either printed beside it, computed
+in the next or the previous cell, or asserted here. ``tests/test_notebooks.py`` runs the
+notebooks at the smoke size, where most of those numbers mean nothing; this file recomputes
+them with the package at each notebook's full-size settings (the ``full`` of its
+``course.sized(full, smoke)`` calls: configuration, seeds, iterations, slider positions) and
+asserts what the sentence says: orders, signs and comparisons, not exact floats. Each test
+quotes the sentence it checks. The curves come from ``toytree.course_curves``'s cache, which
+``tests/test_try_this.py`` shares when both run in one session.
+"""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from course_build import ROOT
+
+from toytree import ToyConfig, TreeMDP, course_curves, reproduction, soft_value_iteration, train
+from toytree.claims import plateau
+from toytree.levels import first_at_or_above
+
+SEEDS = 5  # every notebook's course.sized(5, 2)
+
+
+def curves(config: ToyConfig, method: str) -> np.ndarray:
+    return course_curves.curves(config, method, SEEDS)
+
+
+def final(config: ToyConfig, method: str) -> float:
+    return float(curves(config, method)[:, -1].mean())
+
+
+def snapshots(config: ToyConfig, method: str, iterations) -> dict:
+    return train(config, method, seed=0, snapshot_iterations=tuple(iterations)).snapshots
+
+
+def left_gap(snapshot, nodes) -> np.ndarray:
+    """Q(left) minus the best other action's Q, at each of ``nodes``."""
+    q = snapshot.values("q", nodes)
+    return q[:, 0] - q[:, 1:].max(axis=1)
+
+
+def critic_left(snapshot, nodes) -> np.ndarray:
+    """The softmax of the critic's Q at ``nodes``, probability of the leftmost action."""
+    q = snapshot.values("q", nodes)
+    q = np.exp(q - q.max(axis=1, keepdims=True))
+    return q[:, 0] / q.sum(axis=1)
+
+
+def is_prefix(levels: np.ndarray) -> bool:
+    """True when ``levels`` are 0, 1, ..., k: from the root down, without a gap."""
+    return list(levels) == list(range(len(levels)))
+
+
+# ---- 01_irl_on_a_tree ---------------------------------------------------------------------
+
+
+def test_notebook_1_the_small_tree_lights_up_from_the_root_down():
+    """Checks "the gap between left and the other actions is largest at the root and smallest at the
+    last level, and the policy ... goes left at the top first"; "its critic should be close to
+    it" (soft value iteration)."""
+    config = ToyConfig(branching=3, depth=4, iterations=200)
+    small = TreeMDP(branching=3, depth=4)
+    path = small.first_node[: small.depth]
+    shown = sorted({int(i) for i in np.linspace(0, config.iterations, 11)})
+    snaps = snapshots(config, "maxentirl", shown)
+    for i in shown[2:]:  # from iteration 40 on, the notebook prints
+        gap = left_gap(snaps[i], path)
+        assert gap.argmax() == 0 and gap.argmin() == small.depth - 1 and gap.max() > 0, (i, gap)
+    crossing = [
+        next((i for i in shown if snaps[i].policy(path)[k, 0] > 0.5), np.inf)
+        for k in range(small.depth)
+    ]
+    assert np.isfinite(crossing[0]) and crossing == sorted(crossing), crossing
+
+    last = snaps[config.iterations]
+    reward = last.values("reward", np.arange(small.n_internal))
+    exact = soft_value_iteration(small, reward=reward)
+    assert np.abs(last.values("q", path)[:, 0] - exact.q[path, 0]).max() < 0.15
+
+
+def test_notebook_1_maxentirl_is_slow_on_the_paper_s_tree_and_its_critic_leads():
+    """Checks "the critic learns the value of the path from the top, and the policy follows it";
+    "Plain MaxEntIRL on the paper's tree is slow: ... well under half of it at full size, and
+    its policy has moved from uniform only at the top of the path"."""
+    config = ToyConfig(iterations=300)
+    tree = TreeMDP(branching=10, depth=6)
+    path = tree.first_node[: tree.depth]
+    result = train(config, "maxentirl", seed=0, snapshot_iterations=(config.iterations,))
+    snapshot = result.snapshots[config.iterations]
+    assert result.returns[-1] < 0.5 * tree.depth
+    policy, critic = snapshot.policy(path)[:, 0], critic_left(snapshot, path)
+    policy_moved = np.flatnonzero(policy > 1 / tree.branching + 0.01)
+    critic_moved = np.flatnonzero(critic > 1 / tree.branching + 0.01)
+    assert len(policy_moved) > 0 and is_prefix(policy_moved) and tree.depth - 1 not in policy_moved
+    assert is_prefix(critic_moved) and set(policy_moved) <= set(critic_moved)
+    assert np.all(critic[policy_moved] > policy[policy_moved])
+
+
+def test_notebook_1_dqn_walks_the_whole_path_within_the_learner_s_budget():
+    """Checks "The lines above say whether DQN got there within the budget ... At full size it
+    does" (about 20 s: the notebook's DQN run, seed 0, 18,000 steps)."""
+    pytest.importorskip("stable_baselines3")
+    from toytree.off_the_shelf import dqn_true_reward_curve, learner_env_steps
+
+    config = ToyConfig(iterations=300)
+    dqn = dqn_true_reward_curve(config, steps=learner_env_steps(config), seed=0, evaluations=6)
+    assert (dqn.returns >= config.depth).any(), dqn.returns
+
+
+# ---- 02_erb -------------------------------------------------------------------------------
+
+
+def test_notebook_2_maxentirl_crawls_and_erb_moves_every_level_at_once():
+    """Checks "in this notebook's budget it does not reach half of the expert's return"; "Q(s, left)
+    rises along the whole path at once, and the policy step pulls the policy left at every
+    level of the path in parallel, the last level slowest. MaxEntIRL has to wait"."""
+    base = ToyConfig(iterations=300)
+    assert np.isnan(first_at_or_above(curves(base, "maxentirl"), 0.5 * base.depth)).all()
+    path = TreeMDP().first_node[: base.depth]
+    early = (base.iterations // 30, base.iterations // 6)  # 10 and 50, as the notebook
+    erb, maxent = snapshots(base, "erb", early), snapshots(base, "maxentirl", early)
+    assert (left_gap(erb[early[0]], path) > 0).all()
+    for i in early:
+        assert (left_gap(maxent[i], path) > 0).sum() <= 1
+    uniform = 1 / base.branching
+    erb_left, maxent_left = erb[early[1]].policy(path)[:, 0], maxent[early[1]].policy(path)[:, 0]
+    assert (erb_left[:-1] > uniform + 0.05).all() and erb_left[-1] == erb_left.min()
+    assert not (maxent_left > uniform + 0.05).any()
+
+
+def test_notebook_2_expert_rows_only_is_the_fastest_fraction_on_the_tree():
+    """Checks "a batch of expert transitions only is not worse: it is the fastest and ends
+    highest"."""
+    base = ToyConfig(iterations=300)
+    fractions = [0.0, 0.1, 0.25, 0.5, 0.75, 1.0]
+    runs = {f: curves(base.with_(expert_fraction=f), "erb") for f in fractions}
+    half = {f: first_at_or_above(r, 0.5 * base.depth) for f, r in runs.items()}
+    at_half = {f: np.inf if np.isnan(h).any() else h.mean() for f, h in half.items()}
+    assert min(fractions, key=at_half.get) == 1.0
+    assert max(fractions, key=lambda f: runs[f][:, -1].mean()) == 1.0
+
+
+# ---- 03_eqb -------------------------------------------------------------------------------
+
+ETAS = [float(f"{10 ** (-4 + 0.5 * k):.6g}") for k in range(7)]  # the full slider's positions
+
+
+def test_notebook_3_eqb_helps_most_when_the_policy_is_slow():
+    """Checks "when EQB helps most: when the policy is slow"."""
+    base = ToyConfig(iterations=300)
+    advantage = {
+        eta: final(base.with_(policy_lr=eta), "erb+eqb") - final(base.with_(policy_lr=eta), "erb")
+        for eta in ETAS
+    }
+    assert max(advantage, key=advantage.get) == min(ETAS)
+    assert advantage[min(ETAS)] > 0
+
+
+def test_notebook_3_at_the_slow_end_eqb_s_critic_rises_and_pulls_the_policy():
+    """Checks "At the slow end ERB is far from the expert at the end of the run ... the values it
+    learns along the path stay lower than ERB+EQB's ... pulls the slow policy further left,
+    from the top of the path down ... at the last level ... EQB changes nothing"."""
+    slow = ToyConfig(iterations=300, policy_lr=1e-4)
+    path = TreeMDP().first_node[: slow.depth]
+    assert final(slow, "erb") < slow.depth / 6
+    inside = {
+        m: snapshots(slow, m, (slow.iterations,))[slow.iterations] for m in ("erb", "erb+eqb")
+    }
+    q = {m: s.values("q", path)[:, 0] for m, s in inside.items()}
+    left = {m: s.policy(path)[:, 0] for m, s in inside.items()}
+    higher = np.flatnonzero(q["erb+eqb"] > q["erb"] + 0.01)
+    assert higher.tolist() == list(range(slow.depth - 1))
+    further = np.flatnonzero(left["erb+eqb"] > left["erb"] + 0.01)
+    assert len(further) >= 2 and is_prefix(further)
+    assert abs(left["erb+eqb"][-1] - left["erb"][-1]) < 0.01
+
+
+def test_notebook_3_each_ablation_keeps_part_of_eqb_s_gain_on_the_tree():
+    """Checks "the expert's next action does most of the work at the slow policy, where EQB
+    matters most; the bonus alone helps less" and "the bonus without a'_E (sac-plus-bonus) and
+    the soft maximum without its bonus (hard-max, minus-log2) each keep part of EQB's gain, and
+    the expert's action keeps most of it" (eta_pi = 1e-4, the committed eqb_study.csv; the same
+    at any notebook size, checked here because the notebook prints it as True or False)."""
+    study = {}
+    with open(ROOT / "results" / "toytree" / "eqb_study.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            key = (int(row["branching"]), float(row["policy_lr"]), row["variant"])
+            study.setdefault(key, []).append(float(row["auc"]))
+    area = {k: np.mean(a) for k, a in study.items()}
+    for b in (10, 15):
+        gains = {eta: area[b, eta, "paper"] - area[b, eta, "erb"] for eta in (1e-4, 1e-3, 1e-2)}
+        assert max(gains, key=gains.get) == 1e-4 and gains[1e-4] > 0, (b, gains)
+        kept = {
+            v: (area[b, 1e-4, v] - area[b, 1e-4, "erb"]) / gains[1e-4]
+            for v in ("hard-max", "minus-log2", "sac-plus-bonus")
+        }
+        assert all(0 < k < 1 for k in kept.values()), (b, kept)
+        assert kept["hard-max"] > 0.5 and kept["hard-max"] == max(kept.values()), (b, kept)
+
+
+# ---- 04_shaky_hands -----------------------------------------------------------------------
+
+SHAKY = ToyConfig(shaky=0.2, parent_action=True, policy_lr=1e-2, iterations=300, eval_episodes=100)
+
+
+def test_notebook_4_off_the_path_the_irl_critics_find_the_way_back():
+    """Checks "BC never trained on such a state, so its policy there is still uniform"; "the IRL
+    learners visit such states in their own rollouts, as far down the path as their policies
+    get"; "its critic can find out that climbing back is worth something"."""
+    tree = TreeMDP(branching=10, depth=6, shaky=0.2, parent_action=True)
+    off_path = tree.first_node[1 : tree.depth] + 1
+    up = tree.branching
+    for method in ("bc", "maxentirl", "erb", "erb+eqb"):
+        snapshot = snapshots(SHAKY, method, (SHAKY.iterations,))[SHAKY.iterations]
+        q = snapshot.values("q", off_path)
+        prefers = q[:, up] > np.delete(q, up, axis=1).max(axis=1)
+        visited = np.isin(off_path, snapshot.nodes)
+        if method == "bc":
+            assert not visited.any()
+            np.testing.assert_allclose(snapshot.policy(off_path)[:, up], 1 / tree.n_actions)
+        elif method == "maxentirl":  # its policy is still near uniform: it visits the top only
+            assert visited[0] and not visited.all()
+        else:
+            assert visited.all() and prefers.all(), (method, visited, prefers)
+
+
+def test_notebook_4_a_terminal_leaf_makes_erb_stop_short_of_the_last_reward():
+    """Checks "If it does (absorbing_leaf=False), the IRL learners stop short of the last reward ...
+    climbing back up at the last path node is worth more than finishing": ERB on the
+    notebook's budget, with its own critic, against the absorbing leaf."""
+    tree = TreeMDP(branching=10, depth=6, shaky=0.2, parent_action=True)
+    last, up = tree.first_node[tree.depth - 1], tree.branching
+    for config, finishes in ((SHAKY, True), (SHAKY.with_(absorbing_leaf=False), False)):
+        snapshot = snapshots(config, "erb", (config.iterations,))[config.iterations]
+        q_left, q_up = snapshot.values("q", [last])[0, [0, up]]
+        assert (q_left > q_up) == finishes
+        assert (snapshot.policy([last])[0, 0] > 0.9) == finishes
+
+
+def test_notebook_4_the_diagnosis_soft_and_hard_optima_at_the_last_path_node():
+    """Checks "under their own learned reward climbing back up at the last path node is worth more
+    than finishing (the soft optimum). For ERB and ERB+EQB the hard optimum still goes down;
+    ... even [MaxEntIRL's] hard optimum climbs back" (the committed diagnosis)."""
+    text = (ROOT / "results" / "toytree" / "shaky_hands_diagnosis.txt").read_text()
+    optima = reproduction.parse_diagnosis_optima(text)
+    assert sorted(optima) == ["erb", "erb+eqb", "maxentirl"]
+    for method, by_alpha in optima.items():
+        soft, hard = by_alpha[1.0], by_alpha[min(by_alpha)]
+        assert soft[1] > soft[0], method
+        assert (hard[1] > hard[0]) == (method == "maxentirl"), method
+
+
+def test_notebook_4_bc_copies_the_path_without_slips_and_loses_most_with_them():
+    """Checks "At 0 there is no covariate shift: BC only has to copy six actions and does"; "whether
+    the IRL learners ... lose less" (the slider's ends, 0 and 0.4); and the claim the notebook
+    checks, BC plateauing below ERB and ERB+EQB at 0.2."""
+    calm, shakiest = SHAKY.with_(shaky=0.0), SHAKY.with_(shaky=0.4)
+    assert final(calm, "bc") > 0.98 * SHAKY.depth
+    loss = {m: final(calm, m) - final(shakiest, m) for m in ("bc", "erb", "erb+eqb")}
+    assert loss["bc"] > max(loss["erb"], loss["erb+eqb"]) > 0, loss
+    plateaus = {m: plateau(curves(SHAKY, m)).mean() for m in ("bc", "erb", "erb+eqb")}
+    assert plateaus["bc"] < min(plateaus["erb"], plateaus["erb+eqb"])
+
+
+# ---- 05_branching -------------------------------------------------------------------------
+
+
+def test_notebook_5_maxentirl_falls_off_first_and_furthest():
+    """Checks "Watch MaxEntIRL fall off first and furthest": it loses the most final return at every
+    step of the slider, b = 2, 3, 5, 10, 15; and the recipes' gain over it grows with b."""
+    base = ToyConfig(iterations=300)
+    branchings = [2, 3, 5, 10, 15]
+    methods = ("maxentirl", "erb", "erb+eqb")
+    finals = {b: {m: final(base.with_(branching=b), m) for m in methods} for b in branchings}
+    for a, b in zip(branchings, branchings[1:], strict=False):
+        drops = {m: finals[a][m] - finals[b][m] for m in methods}
+        assert max(drops, key=drops.get) == "maxentirl", (a, b, drops)
+    for method in ("erb", "erb+eqb"):
+        gains = [finals[b][method] - finals[b]["maxentirl"] for b in branchings]
+        assert np.all(np.diff(gains) >= 0), (method, gains)
+
+
+def test_notebook_5_the_tables_hold_only_the_states_the_learner_visits():
+    """Checks "The learner's tables only grow with the states it actually visits" (b = 15)."""
+    config = ToyConfig(branching=15, iterations=300)
+    snapshot = snapshots(config, "maxentirl", (config.iterations,))[config.iterations]
+    assert len(snapshot.nodes) < 0.05 * TreeMDP(branching=15, depth=6).n_internal
