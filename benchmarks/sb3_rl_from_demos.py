@@ -128,6 +128,12 @@ def main() -> None:
     parser.add_argument("--demos", default="experts/{env}/demos.npz")
     parser.add_argument("--methods", default="sac,erb+eqb", help=f"comma-separated, of {METHODS}")
     parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1")
+    parser.add_argument(
+        "--only-seeds",
+        default="",
+        help="comma-separated seeds among 0..N-1 to run and tabulate (two processes can then "
+        "run different seeds of one method into the same --out)",
+    )
     parser.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
     parser.add_argument("--eval-every", type=int, default=5000)
     parser.add_argument("--eval-episodes", type=int, default=5)
@@ -139,6 +145,14 @@ def main() -> None:
     args = parser.parse_args()
     args.demos = args.demos.format(env=args.env)
     methods = args.methods.split(",")
+    seeds = list(range(args.seeds))
+    if args.only_seeds:
+        try:
+            seeds = [int(k) for k in args.only_seeds.split(",")]
+        except ValueError:
+            parser.error(f"--only-seeds: comma-separated integers, got {args.only_seeds!r}")
+        if not set(seeds) <= set(range(args.seeds)):
+            parser.error(f"--only-seeds must be among 0..{args.seeds - 1}")
     if set(methods) - set(METHODS):
         parser.error(f"--methods: choose from {METHODS}")
     expert = expert_return(args.demos)
@@ -151,13 +165,15 @@ def main() -> None:
     (out / "runs").mkdir(parents=True, exist_ok=True)
     # Finished runs are reused, so they must come from the same settings (more seeds or
     # methods may be added).
-    settings = {k: v for k, v in vars(args).items() if k not in ("seeds", "methods", "out")}
+    settings = {
+        k: v for k, v in vars(args).items() if k not in ("seeds", "only_seeds", "methods", "out")
+    }
     saved = out / "settings.json"
     if saved.exists() and json.loads(saved.read_text()) != settings:
         parser.error(f"{out} holds runs of other settings ({saved}); use another --out")
     saved.write_text(json.dumps(settings, indent=2))
     curves: list[dict] = []
-    for seed in range(args.seeds):
+    for seed in seeds:
         for method in methods:
             path = out / "runs" / f"{method}-s{seed}.csv"
             if not path.exists():
@@ -184,7 +200,7 @@ def main() -> None:
         writer.writerow(["method", "seed", "steps_to_level", "last_step", "wall_s", "steps_per_s"])
         for method in methods:
             hits = []
-            for seed in range(args.seeds):
+            for seed in seeds:
                 rows = [r for r in curves if r["method"] == method and int(r["seed"]) == seed]
                 hit = steps_to_level(rows, level)
                 last, wall = int(rows[-1]["step"]), float(rows[-1]["wall_s"])
