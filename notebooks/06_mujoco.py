@@ -244,6 +244,49 @@ else:
     print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")
 
 # %% [markdown]
+# ### What happens after EQB reaches the expert, and why
+#
+# Three questions, each answered by a line the cell below computes from the runs above: which
+# variants reach 90% on every seed; whether their critic loss climbs (a slope above 0.05 per
+# iteration on every seed) while the others' stays flat; and whether freezing the learned reward
+# changes either. The policy's log-density at the expert's next states and the gap between Q on
+# expert rows and Q on learner rows (the "last 5 it." lines) say where the climb comes from:
+# $V_{\text{EQB}}$ leaves SAC's $-\alpha \log \pi$ out on expert rows only, so as the policy
+# narrows on the expert's states their values stop paying a penalty that learner rows still pay,
+# and the soft maximum's bonus comes on top.
+
+# %%
+if stability:
+    climbs = {m: all(s > 0.05 for s in v["slopes"]) for m, v in stability.items()}
+    every_seed = {m: not np.isnan(v["first"]).any() for m, v in stability.items()}
+    print("reach 90% on every seed:", ", ".join(m for m in stability if every_seed[m]) or "none")
+    print(
+        "critic loss climbs on every seed:", ", ".join(m for m in stability if climbs[m]) or "none"
+    )
+    print(
+        "every variant that reaches 90% on every seed has a climbing loss:",
+        all(climbs[m] for m in stability if every_seed[m]),
+    )
+    pair = ("maxentirl/erb+eqb", "maxentirl/erb+eqb [frozen r]")
+    if all(m in stability for m in pair):
+        learned, frozen = (stability[m] for m in pair)
+        print(
+            "learned reward vs reward frozen at its initialisation: first at 90% "
+            f"{learned['first']} vs {frozen['first']}; stays "
+            + ", ".join(f"{v:.0%}" for v in learned["stays"])
+            + " vs "
+            + ", ".join(f"{v:.0%}" for v in frozen["stays"])
+            + f"; log pi on expert rows {learned['logp_expert']:+.2f} vs "
+            f"{frozen['logp_expert']:+.2f}; Q(expert) - Q(learner) {learned['q_gap']:+.1f} vs "
+            f"{frozen['q_gap']:+.1f}"
+        )
+
+# %% [markdown]
+# Where the frozen reward reaches 90% as fast and drifts as far as the learned one, the learned
+# reward is not what makes EQB fast on Hopper, nor what makes it drift: within these 20
+# iterations ERB+EQB imitates through its critic's targets on the expert rows. No variant that
+# keeps the speed-up also stays, so the toolkit keeps the paper's EQB as its default.
+#
 # The study's README says what the study found when the README was written, with its numbers
 # (the lines above are the folder as it is now, with any run added since); the figure of the
 # diagnostics (critic loss, TD errors on expert and learner rows, Q, the EQB bonus actually

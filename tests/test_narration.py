@@ -289,3 +289,20 @@ def test_notebook_5_the_tables_hold_only_the_states_the_learner_visits():
     config = ToyConfig(branching=15, iterations=300)
     snapshot = snapshots(config, "maxentirl", (config.iterations,))[config.iterations]
     assert len(snapshot.nodes) < 0.05 * TreeMDP(branching=15, depth=6).n_internal
+
+
+def test_notebook_6_a_frozen_reward_makes_eqb_as_fast_and_it_drifts_as_far():
+    """Notebook 6: with r(s) frozen at its initialisation the paper's EQB reaches 90% of the
+    expert as soon (within one iteration) and its critic loss climbs as the learned one's does;
+    every variant that reaches 90% on every seed has a climbing loss (the committed study)."""
+    from mujoco_exp.report import first_reach, load_groups, loss_slope
+
+    study = ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability"
+    groups = {g.method: g for g in load_groups([str(study)])}
+    first = {m: [first_reach(c, 0.9 * g.expert) for c in g.det] for m, g in groups.items()}
+    climbs = {m: all(loss_slope(x) > 0.05 for x in g.metrics["loss_q"]) for m, g in groups.items()}
+    learned, frozen = "maxentirl/erb+eqb", "maxentirl/erb+eqb [frozen r]"
+    assert not np.isnan(first[frozen]).any()
+    assert max(first[frozen]) <= max(first[learned]) + 1
+    assert climbs[learned] and climbs[frozen]
+    assert all(climbs[m] for m, f in first.items() if not np.isnan(f).any())
