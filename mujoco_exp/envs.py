@@ -18,10 +18,21 @@ Policy = Callable[[np.ndarray], np.ndarray]
 STREAM_TRAIN, STREAM_LEARNER, STREAM_EVAL_DET, STREAM_EVAL_STOCH, STREAM_DEMOS = range(5)
 
 
+# The paper's tasks as f-IRL ran them, where gymnasium's v5 default differs. f-IRL's Ant-v2 had
+# 111 observation entries, but under MuJoCo 2.x its 84 contact-force entries (cfrc_ext) were
+# always zero (openai/gym issue 1541), so its learners saw 27 informative entries. v5 computes
+# those forces and observes them by default (105 entries); we leave them out, as f-IRL's runs
+# effectively did. The reward keeps v5's small contact cost.
+ENV_OPTIONS: dict[str, dict[str, object]] = {
+    "Ant-v5": {"include_cfrc_ext_in_observation": False},
+}
+
+
 def make_env(env_id: str) -> gym.Env:
-    """A gymnasium env with its time limit; a bad id is a UserError (one line, exit 2)."""
+    """A gymnasium env with its time limit and the options of ``ENV_OPTIONS``; a bad id is a
+    UserError (one line, exit 2)."""
     try:
-        env = gym.make(env_id)
+        env = gym.make(env_id, **ENV_OPTIONS.get(env_id, {}))
     except gym.error.Error as e:
         raise UserError(f"unknown env id {env_id!r}: {e}") from None
     if not isinstance(env.action_space, gym.spaces.Box):

@@ -312,3 +312,16 @@ def test_reward_net_layer_structures():
 def test_configs_are_validated_when_built(bad):
     with pytest.raises(ValueError):
         IRLConfig(demos="d.npz", out="o", **bad)
+
+
+def test_ant_observes_what_firl_observed():
+    """Ant-v5 without its contact forces: the 27 entries f-IRL's Ant-v2 runs could see
+    (qpos without x and y, then qvel); other tasks keep gymnasium's default."""
+    from mujoco_exp.envs import make_env
+
+    ant = make_env("Ant-v5")
+    obs, _ = ant.reset(seed=0)
+    data = ant.unwrapped.data
+    assert obs.shape == (27,)
+    np.testing.assert_allclose(obs, np.concatenate([data.qpos[2:], data.qvel]), rtol=1e-6)
+    assert make_env("Hopper-v5").observation_space.shape == (11,)
