@@ -59,9 +59,13 @@ class ExpertConfig(SACConfig):
     eval_every: int = _doc(10_000, "environment steps between evaluations (curve rows)")
     checkpoint_every: int = _doc(50_000, "environment steps between checkpoints")
     checkpoint_minutes: float = _doc(10.0, "at most this many minutes between checkpoints")
+    stop_at_return: float = _doc(
+        0.0, "also stop after an evaluation whose deterministic return reaches this (0: never)"
+    )
 
-    # May change when a run is continued: they change neither its rows nor its results.
-    MUTABLE = ("steps", "checkpoint_every", "checkpoint_minutes")
+    # May change when a run is continued: they change neither its rows nor its results, only
+    # where it ends.
+    MUTABLE = ("steps", "checkpoint_every", "checkpoint_minutes", "stop_at_return")
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
 

@@ -46,6 +46,12 @@ def save_actor(run: RunDir, learner: Learner, name: str = "actor.pt") -> None:
     atomic_write_bytes(run.path / name, buf.getvalue())
 
 
+def reached_target(config: ExpertConfig, best_return: float) -> bool:
+    """Whether the best deterministic evaluation so far reached ``--stop-at-return`` (never
+    when it is 0)."""
+    return config.stop_at_return != 0 and best_return >= config.stop_at_return
+
+
 def train_expert(config: ExpertConfig) -> RunDir:
     torch.set_num_threads(1)
     learner = Learner(config)  # checks the env before the run folder is touched
@@ -55,7 +61,8 @@ def train_expert(config: ExpertConfig) -> RunDir:
         # A shipped expert keeps its actor and curve but not its (large) checkpoint: never
         # start such a folder again from scratch, which would overwrite both.
         steps = load_actor_file(str(actor_file))[0]["total_steps"]
-        if steps >= config.steps:
+        best = max((float(row["det_return_mean"]) for row in run.rows()), default=-np.inf)
+        if steps >= config.steps or reached_target(config, best):
             return run
         raise UserError(
             f"{run.path} holds an expert trained for {steps} steps without its "
@@ -97,7 +104,7 @@ def train_expert(config: ExpertConfig) -> RunDir:
         smoothing=0.05,
         mininterval=5,
     )
-    while learner.total_steps < config.steps:
+    while learner.total_steps < config.steps and not reached_target(config, best_return):
         learner.run(1, learner.uniform_batch, record)
         bar.update(1)
         if learner.total_steps % config.eval_every == 0:

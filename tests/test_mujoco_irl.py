@@ -213,6 +213,27 @@ def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
     assert latest["total_steps"] == 300
 
 
+def test_train_expert_stops_at_its_target_return(tmp_path):
+    """--stop-at-return ends the run after the first evaluation that reaches it (every
+    InvertedPendulum episode returns at least 1); lifting it continues the same run."""
+    config = ExpertConfig(
+        env="InvertedPendulum-v5",
+        steps=1000,
+        random_steps=100,
+        hidden=16,
+        eval_every=100,
+        eval_episodes=1,
+        stop_at_return=1.0,
+        out=str(tmp_path / "e"),
+    )
+    train_expert(config)
+    assert len((tmp_path / "e" / "metrics.csv").read_text().splitlines()) == 1 + 1
+    assert torch.load(tmp_path / "e" / "actor.pt", weights_only=False)["total_steps"] == 100
+    train_expert(dataclasses.replace(config, steps=200, stop_at_return=0.0))
+    assert len((tmp_path / "e" / "metrics.csv").read_text().splitlines()) == 1 + 2
+    assert torch.load(tmp_path / "e" / "actor.pt", weights_only=False)["total_steps"] == 200
+
+
 def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
     """A folder with actor.pt but no checkpoint (a shipped expert) is finished or refused."""
     config = ExpertConfig(
