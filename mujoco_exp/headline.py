@@ -6,11 +6,15 @@ where it never does in the N iterations run), the paper's number for the same ce
 Tables 2-4, MaxEntIRL on the v2 tasks), the speed-up over the method without bootstrapping at
 70% (ours, and the paper's), the return over the last ``FINAL_WINDOW`` iterations (the paper's
 tables do not say whether a method stays), and the expert returns (ours and the paper's).
+Only runs that hold all their configured iterations are counted; the others (still running,
+or stopped by a guard) are listed under the table.
 """
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -19,11 +23,14 @@ from mujoco_exp.report import (
     LEVELS,
     Group,
     baseline_of,
+    find_runs,
     first_reach,
     fmt_iters,
     load_groups,
     speedup,
 )
+from mujoco_exp.studies import metrics_rows
+from toytree.errors import UserError
 
 # Iterations to recover 50 / 70 / 90% of the deterministic expert return, MaxEntIRL and its
 # recipes on the v2 tasks (the paper's Tables 2, 3 and 4); inf where it says "> N".
@@ -131,6 +138,28 @@ def headline_table(groups: list[Group]) -> list[str]:
     return lines
 
 
+def split_finished(paths: list[str]) -> tuple[list[Path], list[tuple[Path, int, int]]]:
+    """The IRL run folders under ``paths`` that hold all their configured iterations, and the
+    others as (folder, iterations done, iterations configured)."""
+    finished, unfinished = [], []
+    for run in find_runs(paths):
+        wanted = json.loads((run / "config.json").read_text()).get("iterations", 0)
+        done = metrics_rows(run)
+        if done >= wanted:
+            finished.append(run)
+        else:
+            unfinished.append((run, done, wanted))
+    return finished, unfinished
+
+
 def headline(paths: list[str]) -> str:
-    """The headline table of every IRL run under ``paths``, as Markdown text."""
-    return "\n".join(headline_table(load_groups(paths)))
+    """The headline table of every finished IRL run under ``paths``, as Markdown text, with
+    the unfinished runs listed under it (a run still going would cut its group short)."""
+    finished, unfinished = split_finished(paths)
+    if not finished:
+        raise UserError(f"no finished IRL run under {' '.join(paths)}")
+    lines = headline_table(load_groups([str(run) for run in finished]))
+    if unfinished:
+        lines += ["", "Not counted, unfinished (still running, or stopped by a guard):"]
+        lines += [f"- {run}: {done} of {wanted} iterations" for run, done, wanted in unfinished]
+    return "\n".join(lines)

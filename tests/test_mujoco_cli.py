@@ -13,7 +13,7 @@ from tiny_runs import ENV, TINY
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
-from mujoco_exp.headline import headline_table
+from mujoco_exp.headline import headline, headline_table
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
 from toytree.errors import UserError
@@ -300,3 +300,20 @@ def test_headline_table_beside_the_papers_numbers(tmp_path):
         "| Walker2d-v5 | f-IRL JS | 1 | 8 | 5 (5) | - | 7 (7) | - | > 8 (> 8) | - | - | "
         "60% (60%) | 100 (5284) |"
     )
+
+
+def test_headline_counts_finished_runs_only(tmp_path):
+    """A run still going (fewer rows than its configured iterations) would cut its group to
+    its length: it is listed under the table, not counted."""
+    x = np.arange(1, 9)
+    for seed in (0, 1):
+        synthetic_run(tmp_path, "none", seed, list(10 * x), iterations=8)
+    synthetic_run(tmp_path, "erb", 0, list(10 * x[:3]), iterations=8)
+    for run in tmp_path.iterdir():
+        (run / "demos.json").write_text('{"expert_det_return_mean": 100}')
+    text = headline([str(tmp_path)])
+    table, _, rest = text.partition("\n\n")
+    assert [line.split(" | ")[1:4] for line in table.splitlines()[2:]] == [["MaxEntIRL", "2", "8"]]
+    assert rest.splitlines()[1:] == [f"- {tmp_path / 'erb8_s0'}: 3 of 8 iterations"]
+    with pytest.raises(UserError, match="no finished IRL run"):
+        headline([str(tmp_path / "erb8_s0")])
