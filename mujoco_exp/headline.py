@@ -7,7 +7,7 @@ Tables 2-4, MaxEntIRL on the v2 tasks), the speed-up over the method without boo
 70% (ours, and the paper's), the return over the last ``FINAL_WINDOW`` iterations (the paper's
 tables do not say whether a method stays), and the expert returns (ours and the paper's).
 Only runs that hold all their configured iterations are counted; the others (still running,
-or stopped by a guard) are listed under the table.
+or stopped by a divergence guard, which leaves ``stopped.json``) are listed under the table.
 """
 
 from __future__ import annotations
@@ -138,28 +138,30 @@ def headline_table(groups: list[Group]) -> list[str]:
     return lines
 
 
-def split_finished(paths: list[str]) -> tuple[list[Path], list[tuple[Path, int, int]]]:
-    """The IRL run folders under ``paths`` that hold all their configured iterations, and the
-    others as (folder, iterations done, iterations configured)."""
+def split_finished(paths: list[str]) -> tuple[list[Path], list[str]]:
+    """The IRL run folders under ``paths`` that hold all their configured iterations, and a
+    line for each of the others: stopped by a guard (its ``stopped.json``), or still going."""
     finished, unfinished = [], []
     for run in find_runs(paths):
         wanted = json.loads((run / "config.json").read_text()).get("iterations", 0)
         done = metrics_rows(run)
-        if done >= wanted:
-            finished.append(run)
+        if (run / "stopped.json").exists():
+            reason = json.loads((run / "stopped.json").read_text())["reason"]
+            unfinished.append(f"- {run}: stopped after {done} of {wanted} iterations: {reason}")
+        elif done < wanted:
+            unfinished.append(f"- {run}: {done} of {wanted} iterations, not finished")
         else:
-            unfinished.append((run, done, wanted))
+            finished.append(run)
     return finished, unfinished
 
 
 def headline(paths: list[str]) -> str:
     """The headline table of every finished IRL run under ``paths``, as Markdown text, with
-    the unfinished runs listed under it (a run still going would cut its group short)."""
+    the other runs listed under it (a run still going would cut its group short)."""
     finished, unfinished = split_finished(paths)
     if not finished:
         raise UserError(f"no finished IRL run under {' '.join(paths)}")
     lines = headline_table(load_groups([str(run) for run in finished]))
     if unfinished:
-        lines += ["", "Not counted, unfinished (still running, or stopped by a guard):"]
-        lines += [f"- {run}: {done} of {wanted} iterations" for run, done, wanted in unfinished]
+        lines += ["", "Not counted:", *unfinished]
     return "\n".join(lines)

@@ -33,7 +33,7 @@ from mujoco_exp.objectives import (
     maxentirl_loss,
     train_discriminator,
 )
-from mujoco_exp.runs import RunDir, atomic_write_bytes, check_finite
+from mujoco_exp.runs import Diverged, RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import ROW_STATS, UpdateInfo
 from toytree.errors import UserError
 from toytree.recipes import erb_batch
@@ -120,7 +120,7 @@ def check_q_bound(row: dict[str, float], bound: float, where: str) -> None:
     max |Q|, so the check never fires early)."""
     q = max((abs(row[k]) for k in ("expert_q", "learner_q") if math.isfinite(row[k])), default=0.0)
     if q > Q_MARGIN * bound:
-        raise UserError(
+        raise Diverged(
             f"the critic diverged {where}: mean |Q| = {q:.3g} exceeds "
             f"{Q_MARGIN:g}x its bound {bound:.3g} = (c + alpha h + alpha_E log 2) / "
             "(1 - gamma); the last good checkpoint is kept"
@@ -325,9 +325,14 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
         total=config.iterations, initial=irl.iteration, desc=desc, unit="it", disable=not progress
     ) as bar:
         while irl.iteration < config.iterations:
-            row = irl.iterate()
+            try:
+                row = irl.iterate()
+            except Diverged as e:
+                run.mark_stopped(len(run.rows()), str(e))
+                raise
             run.append_row(row)
             run.save({"irl": irl.state_dict()}, n_rows=irl.iteration)
+            run.stopped_file.unlink(missing_ok=True)  # a stop that no longer holds
             bar.update(1)
             bar.set_postfix(
                 det=round(row["det_return_mean"]), stoch=round(row["stoch_return_mean"])

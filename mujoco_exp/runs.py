@@ -106,6 +106,15 @@ class RunDir:
         with open(self.metrics, newline="") as f:
             return list(csv.DictReader(f))
 
+    @property
+    def stopped_file(self) -> Path:
+        """``stopped.json``: why a guard stopped the run, after how many iterations (a report
+        tells such a run from one still going)."""
+        return self.path / "stopped.json"
+
+    def mark_stopped(self, iterations_done: int, reason: str) -> None:
+        atomic_write_json(self.stopped_file, {"iterations_done": iterations_done, "reason": reason})
+
     def append_row(self, row: dict[str, Any]) -> None:
         new = not self.metrics.exists() or self.metrics.stat().st_size == 0
         with open(self.metrics, "a", newline="") as f:
@@ -166,11 +175,15 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+class Diverged(UserError):
+    """Training diverged: the run stops before it writes the iteration (one line, exit 2)."""
+
+
 def check_finite(values: dict[str, float], where: str) -> None:
     """Stop a diverged run before it writes anything (the last good checkpoint stays)."""
     bad = [k for k, v in values.items() if not math.isfinite(v)]
     if bad:
-        raise UserError(
+        raise Diverged(
             f"training diverged ({', '.join(bad)} is NaN or inf) {where}; "
             "the last good checkpoint is kept"
         )

@@ -4,6 +4,7 @@ stderr naming the problem, no traceback, nothing already written lost or overwri
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import shutil
@@ -224,6 +225,8 @@ def test_critic_divergence_without_nan_stops_and_keeps_the_last_checkpoint(folde
     )
     assert snapshot(run_dir)["checkpoint.pt"] == before["checkpoint.pt"]
     assert snapshot(run_dir)["metrics.csv"] == before["metrics.csv"]  # iteration 1 only
+    stopped = json.loads((run_dir / "stopped.json").read_text())
+    assert stopped["iterations_done"] == 1 and "critic diverged in iteration 2" in stopped["reason"]
 
 
 def test_q_bound_never_stops_a_normal_run():

@@ -314,6 +314,10 @@ def test_headline_counts_finished_runs_only(tmp_path):
     text = headline([str(tmp_path)])
     table, _, rest = text.partition("\n\n")
     assert [line.split(" | ")[1:4] for line in table.splitlines()[2:]] == [["MaxEntIRL", "2", "8"]]
-    assert rest.splitlines()[1:] == [f"- {tmp_path / 'erb8_s0'}: 3 of 8 iterations"]
+    assert rest.splitlines()[1:] == [f"- {tmp_path / 'erb8_s0'}: 3 of 8 iterations, not finished"]
+    (tmp_path / "erb8_s0" / "stopped.json").write_text(
+        '{"reason": "diverged", "iterations_done": 3}'
+    )
+    assert headline([str(tmp_path)]).endswith(": stopped after 3 of 8 iterations: diverged")
     with pytest.raises(UserError, match="no finished IRL run"):
         headline([str(tmp_path / "erb8_s0")])
