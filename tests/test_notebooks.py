@@ -335,10 +335,14 @@ def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
     readme = (ROOT / "README.md").read_text().splitlines()
     header = next(line for line in readme if "50% paper" in line)
     columns = [c.strip() for c in header.strip("|").split("|")]
-    labels = {"none": "MaxEntIRL", "erb": "+ ERB", "erb+eqb": "+ ERB + EQB"}
-    for bootstrap, levels in probe["hopper_paper"].items():
+    labels = {"none": "MaxEntIRL", "erb": "MaxEntIRL + ERB", "erb+eqb": "MaxEntIRL + ERB + EQB"}
+    for bootstrap, levels in probe["hopper_paper"].items():  # the headline table's Hopper rows
         start = readme.index(header)
-        row = next(line for line in readme[start:] if line.startswith(f"| {labels[bootstrap]} |"))
+        row = next(
+            line
+            for line in readme[start:]
+            if line.startswith(f"| Hopper-v5 | {labels[bootstrap]} |")
+        )
         cells = [c.strip() for c in row.strip("|").split("|")]
         for level, (value, censored) in levels.items():
             cell = cells[columns.index(f"{float(level):.0%} paper")]
