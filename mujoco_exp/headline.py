@@ -29,6 +29,7 @@ from mujoco_exp.report import (
     load_groups,
     speedup,
 )
+from mujoco_exp.runs import STOPPED_FILE
 from mujoco_exp.studies import metrics_rows
 from toytree.errors import UserError
 
@@ -145,8 +146,8 @@ def split_finished(paths: list[str]) -> tuple[list[Path], list[str]]:
     for run in find_runs(paths):
         wanted = json.loads((run / "config.json").read_text()).get("iterations", 0)
         done = metrics_rows(run)
-        if (run / "stopped.json").exists():
-            reason = json.loads((run / "stopped.json").read_text())["reason"]
+        if (run / STOPPED_FILE).exists():
+            reason = json.loads((run / STOPPED_FILE).read_text())["reason"]
             unfinished.append(f"- {run}: stopped after {done} of {wanted} iterations: {reason}")
         elif done < wanted:
             unfinished.append(f"- {run}: {done} of {wanted} iterations, not finished")

@@ -42,6 +42,9 @@ def atomic_write_json(path: Path, obj: Any) -> None:
     atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
 
 
+STOPPED_FILE = "stopped.json"
+
+
 class RunDir:
     """A run folder bound to one configuration."""
 
@@ -108,9 +111,9 @@ class RunDir:
 
     @property
     def stopped_file(self) -> Path:
-        """``stopped.json``: why a guard stopped the run, after how many iterations (a report
+        """``STOPPED_FILE``: why a guard stopped the run, after how many iterations (a report
         tells such a run from one still going)."""
-        return self.path / "stopped.json"
+        return self.path / STOPPED_FILE
 
     def mark_stopped(self, iterations_done: int, reason: str) -> None:
         atomic_write_json(self.stopped_file, {"iterations_done": iterations_done, "reason": reason})
