@@ -190,20 +190,16 @@ def test_kill_9_then_same_command_resumes(demos, tmp_path):
     assert rows(out) == rows(reference.path)
 
 
+def tiny_expert(out: Path, **kw) -> ExpertConfig:
+    """An InvertedPendulum expert run of a few hundred steps, 1 evaluation episode each."""
+    base = dict(env=ENV, random_steps=100, hidden=16, eval_episodes=1, out=str(out))
+    return ExpertConfig(**{**base, **kw})
+
+
 def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
     """actor_best.pt is the actor of the best deterministic evaluation, actor.pt the latest."""
     out = tmp_path / "expert"
-    train_expert(
-        ExpertConfig(
-            env="InvertedPendulum-v5",
-            steps=300,
-            random_steps=100,
-            hidden=16,
-            eval_every=100,
-            eval_episodes=1,
-            out=str(out),
-        )
-    )
+    train_expert(tiny_expert(out, steps=300, eval_every=100))
     with open(out / "metrics.csv") as f:
         curve = list(csv.DictReader(f))
     best_row = max(curve, key=lambda row: float(row["det_return_mean"]))
@@ -216,16 +212,7 @@ def test_train_expert_keeps_the_best_evaluated_actor(tmp_path):
 def test_train_expert_stops_at_its_target_return(tmp_path):
     """--stop-at-return ends the run after the first evaluation that reaches it (every
     InvertedPendulum episode returns at least 1); lifting it continues the same run."""
-    config = ExpertConfig(
-        env="InvertedPendulum-v5",
-        steps=1000,
-        random_steps=100,
-        hidden=16,
-        eval_every=100,
-        eval_episodes=1,
-        stop_at_return=1.0,
-        out=str(tmp_path / "e"),
-    )
+    config = tiny_expert(tmp_path / "e", steps=1000, eval_every=100, stop_at_return=1.0)
     train_expert(config)
     assert len((tmp_path / "e" / "metrics.csv").read_text().splitlines()) == 1 + 1
     assert torch.load(tmp_path / "e" / "actor.pt", weights_only=False)["total_steps"] == 100
@@ -236,15 +223,7 @@ def test_train_expert_stops_at_its_target_return(tmp_path):
 
 def test_train_expert_never_restarts_a_shipped_expert(tmp_path):
     """A folder with actor.pt but no checkpoint (a shipped expert) is finished or refused."""
-    config = ExpertConfig(
-        env="InvertedPendulum-v5",
-        steps=150,
-        random_steps=100,
-        hidden=16,
-        eval_every=150,
-        eval_episodes=1,
-        out=str(tmp_path / "e"),
-    )
+    config = tiny_expert(tmp_path / "e", steps=150, eval_every=150)
     train_expert(config)
     (tmp_path / "e" / "checkpoint.pt").unlink()
     curve = (tmp_path / "e" / "metrics.csv").read_text()
