@@ -159,7 +159,7 @@ else:
 # ## After EQB reaches the expert: the stability study
 #
 # On Hopper our runs of the paper's ERB+EQB reach 90% of the expert's return within a few
-# iterations, sooner than the paper's run on Hopper-v2 (the Hopper-v5 report above, and the
+# iterations, sooner than the paper's run on Hopper-v2 (the `Hopper-v5-fixed` report above, and the
 # first and the last line of the cell below), but the paper's tables only count the *first*
 # iteration at a level. The study in
 # `results/mujoco/Hopper-v5-eqb-stability/` asks whether it stays, and which part of EQB is
@@ -413,16 +413,16 @@ if live_rows:
 #    ```
 #
 #    (the rest of the live cell unchanged; it runs half as long again). On Hopper the committed
-#    runs say the gain is EQB's. In `results/mujoco/Hopper-v5/report/report.md` (3 seeds, written
-#    before two fixes that its README lists) only ERB+EQB reaches half of the expert's return on
-#    every seed (iterations 5, 3 and 1); MaxEntIRL and ERB each get there on one seed of three
-#    (iterations 18 and 5), and only ERB+EQB reaches 90% (5, 3, 4). Over the last 5 iterations
-#    MaxEntIRL is at 38% of the expert, ERB at 46% and ERB+EQB at 71% (ERB+EQB ran 40
-#    iterations, the others 60). On the current code
-#    (`results/mujoco/Hopper-v5-eqb-stability/README.md`), ERB (`no-next-action`, ERB bit for
-#    bit) never reaches 90% in 20 iterations on either seed and ends at 22% of the expert,
-#    against 59% for the paper's EQB. No ERB-only run on InvertedDoublePendulum is committed:
-#    your live run is the first answer for this task, with one seed.
+#    runs say the gain is EQB's. In `results/mujoco/Hopper-v5-fixed/report/report.md` (3 seeds x
+#    60 iterations of each method) only ERB+EQB reaches half of the expert's return on every
+#    seed (iterations 4, 2 and 4); MaxEntIRL and ERB each get there on two seeds of three
+#    (MaxEntIRL at 41 and 54, ERB at 30 and 23), and only ERB+EQB reaches 90% (5, 3, 4). Over
+#    the last 5 iterations MaxEntIRL is at 56% of the expert, ERB at 65% and ERB+EQB at 80%. In
+#    the stability study (`results/mujoco/Hopper-v5-eqb-stability/README.md`), ERB
+#    (`no-next-action`, ERB bit for bit) never reaches 90% in 20 iterations on either seed and
+#    ends at 22% of the expert, against 59% for the paper's EQB. No ERB-only run on
+#    InvertedDoublePendulum is committed: your live run is the first answer for this task, with
+#    one seed.
 #
 #    </details>
 #

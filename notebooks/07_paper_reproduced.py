@@ -388,19 +388,20 @@ else:
 #
 # Section 7 counts, for MaxEntIRL alone, with ERB and with ERB+EQB, the iterations until the
 # deterministic return (averaged over seeds) reaches each level of the expert's return
-# (`mujoco_exp.report.LEVELS`). `results/mujoco/Hopper-v5/` holds our runs; its README says
-# how they were run and which fixes they predate (`report` marks them `[r(s) mlp]`). The
-# paper's numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the
-# same), read by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own
-# expert. The runs are read, counted and drawn by `mujoco_exp.report` and
-# `mujoco_exp.headline` (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows
-# the full report of every study.
+# (`mujoco_exp.report.LEVELS`). `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current
+# code (3 seeds x 60 iterations of each method; its README says how they were run, and
+# `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
+# numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the same), read
+# by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own expert. The
+# runs are read, counted and drawn by `mujoco_exp.report` and `mujoco_exp.headline`
+# (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows the full report of
+# every study.
 
 # %%
 from mujoco_exp import headline, studies
 from mujoco_exp import report as mj
 
-HOPPER = MUJOCO_DIR / "Hopper-v5"
+HOPPER = MUJOCO_DIR / "Hopper-v5-fixed"
 with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
     hopper = mj.load_groups([str(HOPPER)])
 paper = studies.paper_iterations(hopper[0].env)
@@ -762,15 +763,14 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #
 #    </details>
 #
-# 2. `python -m mujoco_exp report results/mujoco/Hopper-v5 --out /tmp/hopper --iterations 40`
-#    compares the three methods at a common budget. Which of the sentences of section 4 change?
+# 2. `python -m mujoco_exp report results/mujoco/Hopper-v5-fixed --out /tmp/hopper --iterations 30`
+#    compares the three methods at half the budget. Which of the sentences of section 4 change?
 #
 #    <details><summary>Hint</summary>
 #
-#    `--iterations 40` cuts every run to its first 40 iterations, the length of the ERB+EQB runs
-#    (`results/mujoco/Hopper-v5/README.md`). Which of section 4's numbers depend on where the
-#    MaxEntIRL and ERB runs stop? To get the sentences themselves at that budget, pass
-#    `iterations=40` to `mj.load_groups` in section 4's first cell and run the next one again.
+#    `--iterations 30` cuts every run to its first 30 iterations. Which of section 4's numbers
+#    depend on where the runs stop? To get the sentences themselves at that budget, pass
+#    `iterations=30` to `mj.load_groups` in section 4's first cell and run the next ones again.
 #
 #    </details>
 #
@@ -778,19 +778,19 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #
 #    ```python
 #    with contextlib.chdir(ROOT):
-#        hopper = mj.load_groups([str(HOPPER)], iterations=40)
+#        hopper = mj.load_groups([str(HOPPER)], iterations=30)
 #    ```
 #
-#    Only the speed-ups. ERB+EQB's mean curve reaches 50%, 70% and 90% of the expert's return at
-#    iterations 3, 4 and 6 at either budget, and MaxEntIRL's and ERB's never get there, so no
-#    order changes: of the 9 comparisons, ours agree with the paper's order in 6, disagree in 0
-#    and cannot tell in 3 (ERB against MaxEntIRL at each level: both stopped before it). What
-#    changes is ERB+EQB's speed-up over MaxEntIRL, a lower bound set by where MaxEntIRL stopped:
-#    at the three levels it is > 20.00x, > 15.00x and > 10.00x over MaxEntIRL's 60 iterations,
-#    and it becomes > 13.33x, > 10.00x and > 6.67x over 40 (the paper's: 21.00x, 18.00x and
-#    more than 10.53x). The table of where each run ends now compares the three at the same
-#    iteration, 40: MaxEntIRL at 1187 (37% of the expert's return), ERB at 1375 (43%), ERB+EQB
-#    at 2271 (71%).
+#    The speed-ups and where the runs end; no order changes. ERB+EQB's mean curve reaches 50%,
+#    70% and 90% of the expert's return at iterations 3, 4 and 8 at either budget, and of the 9
+#    comparisons, ours agree with the paper's order in 7, disagree in 0 and cannot tell in 2 (ERB
+#    against MaxEntIRL at 70% and 90%: neither got there). ERB+EQB's speed-up over MaxEntIRL
+#    is a lower bound wherever MaxEntIRL never got there: at the three levels it is 17.67x,
+#    > 15.00x and > 7.50x over 60 iterations, and it becomes > 10.00x, > 7.50x and > 3.75x over
+#    30 (the paper's: 21.00x, 18.00x and more than 10.53x). The table of where each run ends
+#    changes most. Over iterations 26 to 30: MaxEntIRL at 897 (28% of the expert's return),
+#    ERB at 1320 (41%), ERB+EQB at 965 (30%): ERB+EQB, ahead of both at 10 iterations and at 60,
+#    is behind ERB here, in one of its falls (section 5 counts them).
 #
 #    </details>
 #

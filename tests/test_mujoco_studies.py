@@ -126,3 +126,21 @@ def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path)
         again = config_from_args(args, IRLConfig)
         expected = {**vars(task), "demos": str(Path(task.demos).relative_to(ROOT))}
         assert vars(again) == expected
+
+
+def test_the_readme_headline_table_is_what_headline_prints_for_the_folders_it_names():
+    """README.md's headline rows are `python -m mujoco_exp headline DIR ...` for the folders
+    its command line names, row for row, with no run left uncounted."""
+    import contextlib
+
+    from mujoco_exp.headline import headline
+
+    readme = (ROOT / "README.md").read_text().splitlines()
+    command = next(line.split() for line in readme if "python -m mujoco_exp headline" in line)
+    folders = command[command.index("headline") + 1 :]
+    with contextlib.chdir(ROOT):
+        printed = headline(folders).splitlines()
+    assert "Not counted:" not in printed
+    start = readme.index(printed[0])
+    assert readme[start : start + len(printed)] == printed
+    assert not readme[start + len(printed)].startswith("|")  # no stale row under the table

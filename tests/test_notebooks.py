@@ -325,7 +325,7 @@ def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
     assert total == len(probe["claims"]) and passed == sum(p for _, p in probe["claims"])
     assert probe["claims_consistent"] is True
     # Hopper: our iterations to each level from the committed runs, the paper's from README.md
-    groups = load_groups([str(results / "mujoco" / "Hopper-v5")])
+    groups = load_groups([str(results / "mujoco" / "Hopper-v5-fixed")])
     assert sorted(probe["hopper_ours"]) == sorted(g.bootstrap for g in groups)
     for g in groups:
         for level, (value, censored) in probe["hopper_ours"][g.bootstrap].items():

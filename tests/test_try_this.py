@@ -332,7 +332,15 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     mujoco = ROOT / "results" / "mujoco"
     cited = {
         "idp_smoke/README.md": ["9359.6", "1958, 7513, 5809", "40-45"],
-        "Hopper-v5/report/report.md": ["> 60, > 60, 18", "> 60, > 60, 5", "| 5, 3, 1 |"],
+        "Hopper-v5-fixed/report/report.md": [
+            "41, > 60, 54",
+            "30, > 60, 23",
+            "| 4, 2, 4 |",
+            "| 5, 3, 4 |",
+            "1800 (56%)",
+            "2072 (65%)",
+            "2571 (80%)",
+        ],
         "Hopper-v5-eqb-stability/README.md": ["20% (347, 944)", "22% (388, 1001)", "59%"],
     }
     for path, numbers in cited.items():
@@ -373,7 +381,9 @@ def hopper_sentences(budget: int | None) -> dict:
     from mujoco_exp import studies
 
     with contextlib.chdir(ROOT):
-        groups = mj.load_groups([str(ROOT / "results" / "mujoco" / "Hopper-v5")], iterations=budget)
+        groups = mj.load_groups(
+            [str(ROOT / "results" / "mujoco" / "Hopper-v5-fixed")], iterations=budget
+        )
     by = {g.bootstrap: g for g in groups}
     paper = studies.paper_iterations(groups[0].env)
     last = {b: g.det.shape[1] for b, g in by.items()}
@@ -423,7 +433,7 @@ def hopper_sentences(budget: int | None) -> dict:
 def test_notebook_7_solutions_quote_the_committed_results():
     """Item 1 quotes the committed claims' verdicts (the rerun that reproduces them is the
     notebook's recompute cells, about a minute of the toy at full size: not rerun here); item 2
-    the Hopper comparison at a 40-iteration budget, recomputed from the committed runs as
+    the Hopper comparison at a 30-iteration budget, recomputed from the committed runs as
     section 4 computes it; item 3 the committed sensitivity table and claims report."""
     from toytree import reproduction
 
@@ -435,9 +445,14 @@ def test_notebook_7_solutions_quote_the_committed_results():
         nb, 1, verdicts, f"{claims.passed} of {claims.total} claims PASS", "5.0e-07", "0.0e+00"
     )
 
-    full, cut = hopper_sentences(None), hopper_sentences(40)
+    budget = 30
+    full, cut = hopper_sentences(None), hopper_sentences(budget)
     assert full["first"] == cut["first"] and full["counts"] == cut["counts"]  # no order changes
     assert full["speedup"] != cut["speedup"]
+    ends = {b: value for b, (value, _) in cut["ends"].items()}
+    assert ends["none"] < ends["erb+eqb"] < ends["erb"]  # "behind ERB here"
+    for ahead in (full, hopper_sentences(10)):  # "ahead of both at 10 iterations and at 60"
+        assert all(ahead["ends"]["erb+eqb"][0] > ahead["ends"][b][0] for b in ("none", "erb"))
     listed_three = "{}, {} and {}".format
     names = {"none": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB"}
     paper_up = full["paper_speedup"]
@@ -445,12 +460,13 @@ def test_notebook_7_solutions_quote_the_committed_results():
     assert_quoted(
         nb,
         2,
+        f"iterations={budget})",
         f"iterations {listed_three(*full['first'])} at either budget",
         f"of the {sum(full['counts'].values())} comparisons, ours agree with the paper's order in "
         f"{full['counts']['agree']}, disagree in {full['counts']['disagree']} and cannot tell in "
         f"{full['counts']['cannot tell']}",
-        f"it is {listed_three(*full['speedup'])} over",
-        f"it becomes {listed_three(*cut['speedup'])} over 40",
+        f"it is {listed_three(*full['speedup'])} over 60 iterations",
+        f"it becomes {listed_three(*cut['speedup'])} over {budget}",
         f"the paper's: {paper_up[0]}, {paper_up[1]} and more than {paper_up[2][2:]}",
         *(f"{names[b]} at {value:.0f} ({share:.0%}" for b, (value, share) in cut["ends"].items()),
     )
