@@ -9,6 +9,10 @@ all 1000 steps (10k rollout steps), from the measured cost per rollout step.
 
     python benchmarks/mujoco_irl_iteration.py [--demos experts/Hopper-v5/demos.npz]
                                               [--iterations 1] [--eval-episodes 20]
+                                              [--objective maxentirl]
+
+With ``--objective js`` (or fkl, rkl) the reward step is f-IRL's: the discriminator's steps
+and the reward's gradient step, so its line gives the discriminator's cost beside SAC's.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ import torch
 
 import mujoco_exp.irl as irl_module
 from mujoco_exp import envs
-from mujoco_exp.config import IRLConfig
+from mujoco_exp.config import OBJECTIVES, IRLConfig
 from mujoco_exp.irl import IRLRun
 
 
@@ -66,12 +70,14 @@ def main() -> None:
     parser.add_argument("--demos", default="experts/Hopper-v5/demos.npz")
     parser.add_argument("--iterations", type=int, default=1)
     parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--objective", default="maxentirl", choices=OBJECTIVES)
     args = parser.parse_args()
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
         config = IRLConfig(
             env="Hopper-v5",
             demos=demos_path(args.demos, Path(tmp)),
+            objective=args.objective,
             bootstrap="erb+eqb",
             eval_episodes=args.eval_episodes,
             out=str(Path(tmp) / "run"),
