@@ -28,6 +28,7 @@ def main() -> None:
                 steps=args.steps,
                 eval_every=1000,
                 eval_episodes=5,
+                random_steps=1000,  # f-IRL's learner setting; 10k would be most of the run
                 checkpoint_every=args.steps,
                 out=tmp,
             )

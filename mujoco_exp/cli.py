@@ -1,4 +1,4 @@
-"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|headline|demo ...``.
+"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|headline|posture|demo``.
 
 Every bad input ends with one line on stderr and exit code 2 (no traceback); a bug shows its
 traceback (``toytree.configcli.run_cli``, the policy of ``python -m toytree`` too).
@@ -92,6 +92,15 @@ def _headline(args: argparse.Namespace) -> None:
     print(headline(args.studies))
 
 
+def _posture(args: argparse.Namespace) -> None:
+    if args.episodes < 1:
+        raise UserError(f"--episodes must be positive, got {args.episodes}")
+    from mujoco_exp.posture import actor_posture
+
+    for episode, row in enumerate(actor_posture(args.actor, args.episodes)):
+        print(f"episode {episode}: {row}")
+
+
 def _demo(args: argparse.Namespace) -> None:
     from mujoco_exp.demo import print_status, run_demo
 
@@ -158,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("headline", help="one table of every task, beside the paper's numbers")
     p.add_argument("studies", nargs="+", help="study folders (or run folders) to tabulate")
     p.set_defaults(func=_headline)
+    p = sub.add_parser("posture", help="how much of an episode an expert spends on its back")
+    p.add_argument("actor", help="an actor.pt written by train-expert")
+    p.add_argument("--episodes", type=int, default=3, help="deterministic episodes (default: 3)")
+    p.set_defaults(func=_posture)
     p = sub.add_parser("demo", help="live lecture demo: none vs erb+eqb side by side")
     add_arguments(p, DemoConfig)
     p.set_defaults(func=_demo)

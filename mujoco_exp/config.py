@@ -55,6 +55,9 @@ class SACConfig:
 class ExpertConfig(SACConfig):
     """``train-expert``: SAC on the environment's true reward."""
 
+    # f-IRL's experts start with 10 episodes of random actions, its IRL learners with one. With
+    # one, SAC's HalfCheetah runs here (ours and SB3's alike) flipped onto their backs.
+    random_steps: int = _doc(10_000, "uniform random actions for the first N env steps")
     steps: int = _doc(1_000_000, "environment steps in total")
     eval_every: int = _doc(10_000, "environment steps between evaluations (curve rows)")
     checkpoint_every: int = _doc(50_000, "environment steps between checkpoints")
