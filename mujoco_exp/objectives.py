@@ -6,6 +6,9 @@ iteration), computed from trajectories of exactly T states (f-IRL's fixed horizo
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
 import torch
 from torch import nn
@@ -55,6 +58,22 @@ class Discriminator(nn.Module):
         return self.out(h).squeeze(-1)
 
 
+@contextmanager
+def flushed_denormals() -> Iterator[None]:
+    """Flush denormal floats to zero inside the block (off again after it, torch's default).
+
+    A trained discriminator's tanh units saturate and its gradients underflow to denormals,
+    which CPUs compute many times slower: its 1200 steps took 2.6x as long as a fresh one's
+    (44.8 s against 17.1 s with flushing, same trained weights, one CPU core). It changes the
+    arithmetic only where values fall below 1e-38, float32's normal range, though a run with it
+    is not bit-identical to one without."""
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+
+
 def train_discriminator(
     disc: Discriminator,
     optimizer: torch.optim.Optimizer,
@@ -67,12 +86,14 @@ def train_discriminator(
     """``steps`` binary cross-entropy steps on ``batch`` states of each class; mean loss."""
     labels = torch.cat([torch.ones(batch), torch.zeros(batch)]).to(expert_states.device)
     total = 0.0
-    for _ in range(steps):
-        e = expert_states[rng.integers(0, len(expert_states), batch)]
-        g = learner_states[rng.integers(0, len(learner_states), batch)]
-        loss = nn.functional.binary_cross_entropy_with_logits(disc(torch.cat([e, g])), labels)
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        optimizer.step()
-        total += float(loss.detach())
+    with flushed_denormals():
+        for _ in range(steps):
+            e = expert_states[rng.integers(0, len(expert_states), batch)]
+            g = learner_states[rng.integers(0, len(learner_states), batch)]
+            logits = disc(torch.cat([e, g]))
+            loss = nn.functional.binary_cross_entropy_with_logits(logits, labels)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            total += float(loss.detach())
     return total / steps
