@@ -52,15 +52,26 @@ def dims(env: gym.Env) -> tuple[int, int, float]:
     )
 
 
-def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[float, int]:
-    """Return and length of one episode (until termination or the time limit)."""
+def run_episode(
+    env: gym.Env,
+    policy: Policy,
+    seed: int,
+    after_step: Callable[[gym.Env, dict], None] | None = None,
+) -> tuple[float, int]:
+    """Return and length of one episode (until termination or the time limit).
+
+    ``after_step(env, info)``, if given, is called after every step, so that a caller can read
+    the simulator's state along the way (``posture`` reads the torso's pitch).
+    """
     obs, _ = env.reset(seed=seed)
     total, steps, done = 0.0, 0, False
     while not done:
-        obs, r, terminated, truncated, _ = env.step(policy(obs))
+        obs, r, terminated, truncated, info = env.step(policy(obs))
         total += float(r)
         steps += 1
         done = terminated or truncated
+        if after_step is not None:
+            after_step(env, info)
     return total, steps
 
 

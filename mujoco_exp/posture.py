@@ -14,9 +14,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numpy as np
 
-from mujoco_exp.envs import STREAM_EVAL_DET, episode_seed, make_env
+from mujoco_exp.envs import STREAM_EVAL_DET, episode_seed, make_env, run_episode
 from mujoco_exp.expert import load_actor_file
 from toytree.errors import UserError
 
@@ -45,6 +46,18 @@ def fraction_on_back(pitches: np.ndarray) -> float:
     return float(np.mean(np.abs(pitches) > np.pi / 2))
 
 
+def episode_posture(env: gym.Env, policy: Callable[[np.ndarray], np.ndarray], seed: int) -> Posture:
+    """``Posture`` of one episode of ``policy`` (obs -> action) in a planar walker's ``env``."""
+    pitches, speeds = [], []
+
+    def record(env: gym.Env, info: dict) -> None:
+        pitches.append(env.unwrapped.data.qpos[PITCH])
+        speeds.append(info["x_velocity"])
+
+    total, _ = run_episode(env, policy, seed, record)
+    return Posture(total, fraction_on_back(np.array(pitches)), float(np.mean(speeds)))
+
+
 def posture(
     env_id: str, policy: Callable[[np.ndarray], np.ndarray], episodes: int
 ) -> list[Posture]:
@@ -53,18 +66,10 @@ def posture(
     if env_id not in PLANAR_WALKERS:
         raise UserError(f"posture is defined for {', '.join(PLANAR_WALKERS)}, not {env_id}")
     env = make_env(env_id)
-    rows = []
-    for episode in range(episodes):
-        obs, _ = env.reset(seed=episode_seed(0, STREAM_EVAL_DET, episode))
-        total, pitches, speeds, done = 0.0, [], [], False
-        while not done:
-            obs, r, terminated, truncated, info = env.step(policy(obs))
-            total += float(r)
-            pitches.append(env.unwrapped.data.qpos[PITCH])
-            speeds.append(info["x_velocity"])
-            done = terminated or truncated
-        rows.append(Posture(total, fraction_on_back(np.array(pitches)), float(np.mean(speeds))))
-    return rows
+    return [
+        episode_posture(env, policy, episode_seed(0, STREAM_EVAL_DET, episode))
+        for episode in range(episodes)
+    ]
 
 
 def actor_posture(path: str, episodes: int) -> list[Posture]:
