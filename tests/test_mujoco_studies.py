@@ -144,3 +144,29 @@ def test_the_readme_headline_table_is_what_headline_prints_for_the_folders_it_na
     start = readme.index(printed[0])
     assert readme[start : start + len(printed)] == printed
     assert not readme[start + len(printed)].startswith("|")  # no stale row under the table
+
+
+def test_both_expert_tables_show_every_shipped_experts_measured_returns():
+    """Each experts/ENV/demos.json has a row in README.md's and experts/README.md's expert
+    tables, with its deterministic and stochastic returns as ``demos`` measured them."""
+    import json
+
+    tables = []
+    for name in ("README.md", "experts/README.md"):
+        lines = (ROOT / name).read_text().splitlines()
+        [start] = [
+            k for k, line in enumerate(lines) if line.startswith("| env |") and "stoch" in line
+        ]
+        end = next(k for k in range(start, len(lines)) if not lines[k].startswith("|"))
+        tables.append(lines[start:end])
+    shipped = sorted(ROOT.glob("experts/*/demos.json"))
+    assert len(shipped) >= 4
+    for path in shipped:
+        meta = json.loads(path.read_text())
+        expected = [
+            f"{meta[f'expert_{kind}_return_mean']:.1f} +- {meta[f'expert_{kind}_return_std']:.1f}"
+            for kind in ("det", "stoch")
+        ]
+        for table in tables:
+            [row] = [line for line in table if line.startswith(f"| {meta['env']} |")]
+            assert [cell.strip() for cell in row.strip("|").split("|")][-2:] == expected, row
