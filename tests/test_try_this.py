@@ -10,6 +10,7 @@ the files they cite say so, or recompute the numbers from those files.
 from __future__ import annotations
 
 import ast
+import csv
 import functools
 import re
 
@@ -331,7 +332,7 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     nb = "06_mujoco"
     mujoco = ROOT / "results" / "mujoco"
     cited = {
-        "idp_smoke/README.md": ["9359.6", "1958, 7513, 5809", "40-45"],
+        "idp_smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
         "Hopper-v5-fixed/report/report.md": [
             "41, > 60, 54",
             "30, > 60, 23",
@@ -348,6 +349,17 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         assert all(n in text for n in numbers), (path, [n for n in numbers if n not in text])
         item = 1 if path.startswith("idp") else 2
         assert_quoted(nb, item, f"results/mujoco/{path.split('/')[0]}")
+    # the smoke check's numbers, as the solution quotes them, are its runs' own
+    assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
+    smoke = {
+        b: [
+            round(float(row["det_return_mean"]))
+            for row in csv.DictReader((mujoco / "idp_smoke" / b / "metrics.csv").open())
+        ]
+        for b in ("none", "erb+eqb")
+    }
+    assert smoke["erb+eqb"][3:] == [3765, 7497, 7498]
+    assert (min(smoke["none"]), max(smoke["none"])) == (33, 39)
     assert_quoted(nb, 3, "results/mujoco/Hopper-v5-eqb-stability/README.md", "alpha-expert-0.2")
 
     defaults = IRLConfig()
