@@ -10,7 +10,6 @@ the files they cite say so, or recompute the numbers from those files.
 from __future__ import annotations
 
 import ast
-import csv
 import functools
 import re
 
@@ -351,12 +350,11 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         assert_quoted(nb, item, f"results/mujoco/{path.split('/')[0]}")
     # the smoke check's numbers, as the solution quotes them, are its runs' own
     assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
+    from mujoco_exp.report import load_groups
+
     smoke = {
-        b: [
-            round(float(row["det_return_mean"]))
-            for row in csv.DictReader((mujoco / "idp_smoke" / b / "metrics.csv").open())
-        ]
-        for b in ("none", "erb+eqb")
+        g.bootstrap: g.det[0].round().astype(int).tolist()
+        for g in load_groups([str(mujoco / "idp_smoke")])
     }
     assert smoke["erb+eqb"][3:] == [3765, 7497, 7498]
     assert (min(smoke["none"]), max(smoke["none"])) == (33, 39)
