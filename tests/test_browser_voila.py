@@ -9,12 +9,15 @@ import os
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 from course_build import ROOT, launch_chromium
+from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 from playwright.sync_api import sync_playwright
 
 PANEL = ".course-slider-panel"
@@ -27,12 +30,14 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_until_listening(port: int, server: subprocess.Popen, timeout: float = 60.0) -> None:
+def wait_until_listening(
+    port: int, server: subprocess.Popen, log: Path, timeout: float = 60.0
+) -> None:
     """Wait for the port to accept connections (a page request would start a kernel)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if server.poll() is not None:
-            pytest.fail(f"voila exited early:\n{server.stdout.read()[-3000:]}")
+            pytest.fail(f"voila exited early:\n{log.read_text()[-3000:]}")
         try:
             socket.create_connection(("127.0.0.1", port), timeout=1).close()
             return
@@ -46,35 +51,44 @@ def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
     """A Chromium page showing ``notebooks/NOTEBOOK`` served by Voila in smoke mode, once its
     first slider panel's image is there."""
     port = free_port()
-    server = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "voila",
-            str(ROOT / "notebooks" / notebook),
-            f"--port={port}",
-            "--no-browser",
-            "--Voila.ip=127.0.0.1",
-        ],
-        cwd=ROOT,
-        env=dict(os.environ, COURSE_SMOKE="1"),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    # A file, not a pipe: nobody reads a pipe while the page loads, and a full one would stall
+    # Voila; the file also gives a failed test the server's side of the story.
+    with tempfile.NamedTemporaryFile("w", prefix="voila-", suffix=".log", delete=False) as out:
+        server = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "voila",
+                str(ROOT / "notebooks" / notebook),
+                f"--port={port}",
+                "--no-browser",
+                "--Voila.ip=127.0.0.1",
+            ],
+            cwd=ROOT,
+            env=dict(os.environ, COURSE_SMOKE="1"),
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+    log = Path(out.name)  # the server holds its own descriptor of it
     try:
-        wait_until_listening(port, server)
+        wait_until_listening(port, server, log)
         with sync_playwright() as playwright:
             browser = launch_chromium(playwright)
             page = browser.new_page(viewport=viewport)
-            page.goto(f"http://127.0.0.1:{port}/", timeout=180_000)
-            page.wait_for_selector(f"{PANEL} img", timeout=180_000)
-            page.wait_for_function(f"() => document.querySelector('{PANEL} img').naturalWidth > 0")
+            try:
+                page.goto(f"http://127.0.0.1:{port}/", timeout=180_000)
+                page.wait_for_selector(f"{PANEL} img", timeout=180_000)
+                page.wait_for_function(
+                    f"() => document.querySelector('{PANEL} img').naturalWidth > 0"
+                )
+            except PlaywrightTimeoutError as error:
+                pytest.fail(f"{error.message}\nvoila's log:\n{log.read_text()[-3000:]}")
             yield page
             browser.close()
     finally:
         server.terminate()
         server.wait(timeout=30)
+        log.unlink()
 
 
 def test_moving_the_eta_slider_in_voila_redraws_the_plot():
