@@ -2,7 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: ipynb,py:percent
-#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version,mystnb
+#     notebook_metadata_filter: -jupytext.text_representation.jupytext_version
 #     text_representation:
 #       extension: .py
 #       format_name: percent
@@ -11,8 +11,6 @@
 #     display_name: Python 3 (ipykernel)
 #     language: python
 #     name: python3
-#   mystnb:
-#     render_markdown_format: gfm
 # ---
 
 # %% [markdown]
@@ -393,12 +391,12 @@ else:
 # `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
 # numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the same), read
 # by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own expert. The
-# runs are read, counted and drawn by `mujoco_exp.report` and `mujoco_exp.headline`
-# (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows the full report of
-# every study.
+# runs are read, counted and drawn by `mujoco_exp.report`, `mujoco_exp.headline` and
+# `mujoco_exp.figures` (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows
+# the full report of every study.
 
 # %%
-from mujoco_exp import headline, studies
+from mujoco_exp import figures, headline, studies
 from mujoco_exp import report as mj
 
 HOPPER = MUJOCO_DIR / "Hopper-v5-fixed"
@@ -472,14 +470,14 @@ lines.append(
 display(Markdown("\n".join(lines)))
 
 # %% [markdown]
-# The curves (mean and one standard deviation over seeds, `mujoco_exp.report.plot`), and where
+# The curves (mean and one standard deviation over seeds, `mujoco_exp.figures.plot`), and where
 # each run ends (`final_table`): the iterations-to-level table only sees the first iteration
 # at a level, and a method that gets there and falls back shows here.
 
 # %%
 hopper_dir = figure_dir / "hopper"
 hopper_dir.mkdir()
-for figure in mj.plot(hopper, hopper_dir):
+for figure in figures.plot(hopper, hopper_dir):
     display(Image(filename=str(figure)))
 display(Markdown("\n".join(mj.final_table(hopper))))
 
@@ -552,8 +550,9 @@ else:
 # after, and which part of EQB does what: each variant is one option of
 # `python -m mujoco_exp irl` (the study's README lists them and what the study found; notebook
 # 6 prints each variant's diagnostics). Below: the report's stability table
-# (`mujoco_exp.report.stability_table`), its diagnostics figure (`plot_diagnostics`), and where
-# each queued run stands, from the folder's contents.
+# (`mujoco_exp.report.stability_table`), its diagnostics figure
+# (`mujoco_exp.figures.plot_diagnostics`), and where each queued run stands, from the folder's
+# contents.
 
 # %%
 STABILITY = MUJOCO_DIR / "Hopper-v5-eqb-stability"
@@ -562,7 +561,7 @@ with contextlib.chdir(ROOT):
 display(Markdown("\n".join(mj.stability_table(stability_groups))))
 stability_dir = figure_dir / "stability"
 stability_dir.mkdir()
-for figure in mj.plot_diagnostics(stability_groups, stability_dir):
+for figure in figures.plot_diagnostics(stability_groups, stability_dir):
     display(Image(filename=str(figure)))
 queue = studies.queued_runs(STABILITY / "queue.txt")
 header = ["variant", "seed", "iterations queued", "iterations in metrics.csv", "status"]

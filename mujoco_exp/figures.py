@@ -1,0 +1,105 @@
+"""The report's figures: the return curves of each env's methods (mean and one standard deviation
+over seeds) and the per-iteration critic and reward diagnostics of ``metrics.csv``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from mujoco_exp.report import Group
+
+
+DIAGNOSTIC_PANELS = (
+    ("critic loss L_Q", ("loss_q",), True),
+    (
+        "squared TD error (solid: expert rows, dashed: learner rows)",
+        ("expert_td2", "learner_td2"),
+        True,
+    ),
+    ("Q(s, a)", ("expert_q", "learner_q"), False),
+    ("EQB bonus: V - max(Q_m(s', a'_E), Q_m(s', a~'))", ("eqb_bonus",), False),
+    ("r(s): mean on expert states minus mean on learner states", ("reward_contrast",), False),
+    ("log pi(a~'|s')", ("expert_logp_next", "learner_logp_next"), False),
+)
+
+
+def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
+    """One figure per env of the per-iteration diagnostics in metrics.csv (means over seeds);
+    runs written before the diagnostics existed have no such columns and are left out."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for env in sorted({g.env for g in groups}):
+        members = [g for g in groups if g.env == env and "expert_td2" in g.metrics]
+        if not members:
+            continue
+        fig, axes = plt.subplots(2, 3, figsize=(15, 7.5))
+        for ax, (title, columns, log) in zip(axes.flat, DIAGNOSTIC_PANELS, strict=True):
+            for colour, g in enumerate(members):
+                m = dict(g.metrics)
+                m["reward_contrast"] = m["reward_expert_mean"] - m["reward_learner_mean"]
+                for style, column in zip(("-", "--"), columns, strict=False):
+                    x = np.arange(1, m[column].shape[1] + 1)
+                    ax.plot(
+                        x,
+                        np.nanmean(m[column], 0)
+                        if np.isfinite(m[column]).any()
+                        else np.full(len(x), np.nan),
+                        style,
+                        color=f"C{colour}",
+                        label=g.method if style == "-" else None,
+                    )
+            ax.set_title(title, fontsize=9)
+            ax.set_xlabel("iteration")
+            ax.xaxis.get_major_locator().set_params(integer=True)
+            if log:
+                ax.set_yscale("log")
+        axes.flat[0].legend(fontsize=7)
+        written.append(save_figure(fig, out / f"{env}-diagnostics.png"))
+    return written
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write and close a report figure (closed: reports are drawn in loops)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot(groups: list[Group], out: Path) -> list[Path]:
+    """One figure per env: deterministic and stochastic return per iteration, each method's mean
+    and one standard deviation over its seeds, against the expert's deterministic return."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for env in sorted({g.env for g in groups}):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+        for ax, kind in zip(axes, ("det", "stoch"), strict=True):
+            for g in (g for g in groups if g.env == env):
+                curves = getattr(g, kind)
+                x = np.arange(1, curves.shape[1] + 1)
+                mean, std = curves.mean(0), curves.std(0)
+                n = len(g.seeds)
+                ax.plot(x, mean, label=f"{g.method} ({n} seed{'s' if n > 1 else ''})")
+                ax.fill_between(x, mean - std, mean + std, alpha=0.2)
+            expert = next(g.expert for g in groups if g.env == env)
+            ax.axhline(expert, color="k", ls="--", lw=1, label="expert (deterministic)")
+            ax.set_title(f"{env}: {'deterministic' if kind == 'det' else 'stochastic'} return")
+            ax.set_xlabel("iteration (5000 SAC env steps each)")
+            ax.xaxis.get_major_locator().set_params(integer=True)
+        axes[0].set_ylabel("return")
+        axes[0].legend(fontsize=8)
+        written.append(save_figure(fig, out / f"{env}.png"))
+    return written
