@@ -249,7 +249,8 @@ def test_eqb_without_next_action_equals_erb_bit_for_bit(demos, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "variant", ["soft-max-minus-log2", "hard-max", "entropy-kept", "sac-plus-bonus"]
+    "variant",
+    ["soft-max-minus-log2", "hard-max", "entropy-kept", "policy-entropy-kept", "sac-plus-bonus"],
 )
 def test_eqb_variants_run_and_log_their_bonus(demos, tmp_path, variant):
     run = run_irl(tiny(demos, tmp_path, bootstrap="erb+eqb", eqb_value=variant), progress=False)

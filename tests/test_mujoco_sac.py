@@ -86,6 +86,7 @@ VARIANT_VALUES = {
     "soft-max-minus-log2": 3.3132617 - 0.6931472,
     "hard-max": 3.0,
     "sac-plus-bonus": 2.0 - 0.2 * 19.0810615 + 0.6931472,  # no a'_E at all
+    "policy-entropy-kept": 3.0080648,  # log(e^3 + e^(2 - 0.2 * 19.0810615))
 }
 
 

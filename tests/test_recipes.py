@@ -69,6 +69,17 @@ def test_eqb_closed_form_matches_brute_force_over_w(q_e, q_pi, alpha):
     assert w_star == pytest.approx(w[i], abs=2e-5 + 1e-5 / alpha)
 
 
+@given(q_e=st.floats(-50, 50), q_pi=st.floats(-50, 50), logp=st.floats(-20, 20))
+def test_policy_entropy_kept_lies_between_sac_value_and_its_soft_max(q_e, q_pi, logp):
+    """Only the policy's entropy term kept: at least max(Q(a'_E), SAC's value Q(a~') - alpha log
+    pi) and at most that plus alpha_E log 2, and SAC's value itself once a'_E is far worse."""
+    v = recipes.expert_row_value("policy-entropy-kept", q_e, q_pi, logp, 0.2, 1.0)
+    sac_value = q_pi - 0.2 * logp
+    assert max(q_e, sac_value) - 1e-9 <= v <= max(q_e, sac_value) + math.log(2) + 1e-9
+    far = recipes.expert_row_value("policy-entropy-kept", sac_value - 60.0, q_pi, logp, 0.2, 1.0)
+    assert far == pytest.approx(sac_value, abs=1e-12)
+
+
 def test_eqb_value_with_entropy_hand_computed():
     # exponents: (1 - 1*(-1)) / 1 = 2 and (0 - 1*(-2)) / 1 = 2 -> log(2 e^2) = 2 + log 2
     v = recipes.eqb_value_with_entropy(1.0, -1.0, 0.0, -2.0, 1.0)

@@ -113,7 +113,8 @@ def test_eqb_without_next_action_is_erb_bit_for_bit():
 
 
 @pytest.mark.parametrize(
-    "variant", ["soft-max-minus-log2", "hard-max", "entropy-kept", "sac-plus-bonus"]
+    "variant",
+    ["soft-max-minus-log2", "hard-max", "entropy-kept", "policy-entropy-kept", "sac-plus-bonus"],
 )
 def test_eqb_value_variants_change_the_curves(variant):
     c = ToyConfig(iterations=30, seeds=2, branching=4, depth=3)

@@ -75,6 +75,11 @@ def test_sac_and_eqb_targets_by_hand():
     assert target(q_expert=3.0, eqb=True, eqb_value="sac-plus-bonus") == pytest.approx(
         0.5 + 2 + math.log(4) + math.log(2), abs=1e-14
     )
+    # the soft maximum over Q(s', a'_E) and SAC's own value Q(s', a~') - log pi(a~'|s')
+    assert target(q_expert=3.0, eqb=True, eqb_value="policy-entropy-kept") == pytest.approx(
+        0.5 + math.log(math.e**3 + 4 * math.e**2), abs=1e-14
+    )
+    assert 0.5 + math.log(math.e**3 + 4 * math.e**2) == pytest.approx(4.4048324, abs=1e-7)
     # a terminal transition keeps only the reward; one TD step moves Q by eta_Q (y - Q)
     assert target(done=1.0, q_sampled=9.0) == pytest.approx(0.5)
     assert updates.td_step(1.0, 3.886294361, 0.01) == pytest.approx(0.02886294361)

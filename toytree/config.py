@@ -127,8 +127,10 @@ class ToyConfig:
     eqb_value: str = field(default="soft-max", metadata={"choices": EQB_VALUES})
     """The value on EQB rows (``toytree.recipes.expert_row_value``). ``soft-max``: V_EQB of Eq. 6
     (the toy's Eq. 13) as the paper uses it. Ablations: ``entropy-kept`` (the appendix's closed
-    form before the -alpha log pi terms are removed, Eq. 22), ``soft-max-minus-log2``,
-    ``hard-max`` and ``sac-plus-bonus`` (SAC's value plus alpha_E log 2, no a'_E)."""
+    form before the -alpha log pi terms are removed, Eq. 22), ``policy-entropy-kept`` (only the
+    policy action's term kept: the soft maximum over Q(s', a'_E) and SAC's value),
+    ``soft-max-minus-log2``, ``hard-max`` and ``sac-plus-bonus`` (SAC's value plus alpha_E log 2,
+    no a'_E)."""
     eqb_without_next_action: bool = False
     """Plumbing check: treat every expert transition as having no next expert action, so EQB's
     rows fall back to SAC's target and ``erb+eqb`` must equal ``erb`` bit for bit."""

@@ -109,7 +109,14 @@ def eqb_target(reward: Array, done: Array, v_eqb: Array, gamma: float) -> Array:
     return reward + gamma * (1 - done) * v_eqb
 
 
-EQB_VALUES = ("soft-max", "soft-max-minus-log2", "hard-max", "entropy-kept", "sac-plus-bonus")
+EQB_VALUES = (
+    "soft-max",
+    "soft-max-minus-log2",
+    "hard-max",
+    "entropy-kept",
+    "policy-entropy-kept",
+    "sac-plus-bonus",
+)
 """The values V that ``expert_row_value`` can put into y_E. ``soft-max`` is the paper's (Eq. 6);
 the others are the ablations of the EQB stability study, each one change away from it."""
 
@@ -131,6 +138,10 @@ def expert_row_value(
     hard-max             max(Q_m(s', a'_E), Q_m(s', a~')), the alpha_E -> 0 limit of Eq. 6;
     entropy-kept         the appendix's value with the -alpha_E log pi terms kept (Eq. 22,
                          ``eqb_value_with_entropy``; needs ``logp_expert`` = log pi(a'_E|s'));
+    policy-entropy-kept  alpha_E log(exp(Q_m(s', a'_E) / alpha_E)
+                                     + exp((Q_m(s', a~') - alpha log pi(a~'|s')) / alpha_E)):
+                         the soft maximum over the expert's action and SAC's own value (Eq. 1),
+                         so expert rows pay the policy's entropy penalty that learner rows pay;
     sac-plus-bonus       Q_m(s', a~') - alpha log pi(a~'|s') + alpha_E log 2: SAC's own value
                          (Eq. 1) plus the largest bonus the soft maximum can add, without a'_E.
     """
@@ -144,6 +155,8 @@ def expert_row_value(
         if logp_expert is None:
             raise ValueError("entropy-kept needs log pi(a'_E|s') (logp_expert)")
         return eqb_value_with_entropy(q_expert_targ, logp_expert, q_pi_targ, logp_pi, alpha_expert)
+    if variant == "policy-entropy-kept":
+        return eqb_value(q_expert_targ, q_pi_targ - alpha * logp_pi, alpha_expert)
     if variant == "sac-plus-bonus":
         return q_pi_targ - alpha * logp_pi + alpha_expert * np.log(2.0)
     raise ValueError(f"unknown EQB value {variant!r}; choose from {', '.join(EQB_VALUES)}")
