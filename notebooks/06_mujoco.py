@@ -175,7 +175,9 @@ else:
 # - `entropy-kept`: the appendix's value with the entropy terms (Eq. 22);
 # - `frozen-reward`: the learned reward never updated, to separate reward drift from the critic;
 # - `auto-alpha`: SAC's automatic temperature;
-# - `sac-plus-bonus`: no $a'_E$ at all, SAC's own target on expert rows plus $\alpha_E \log 2$.
+# - `sac-plus-bonus`: no $a'_E$ at all, SAC's own target on expert rows plus $\alpha_E \log 2$;
+# - `policy-entropy-kept`: the paper's soft maximum, with SAC's $-\alpha \log \pi(\tilde a'|s')$
+#   kept on the policy's action (added after the others, to test the reading below).
 #
 # For each variant the cell prints, per seed: the first iteration at 90% of the expert's
 # deterministic return, the share of the later iterations still at 90% or above ("stays"), and
@@ -253,7 +255,9 @@ else:
 # expert rows and Q on learner rows (the "last 5 it." lines) say where the climb comes from:
 # $V_{\text{EQB}}$ leaves SAC's $-\alpha \log \pi$ out on expert rows only, so as the policy
 # narrows on the expert's states their values stop paying a penalty that learner rows still pay,
-# and the soft maximum's bonus comes on top.
+# and the soft maximum's bonus comes on top. `policy-entropy-kept` puts that penalty back on the
+# policy's action: the last line compares its critic-loss slopes, and how it stays, with the
+# paper's EQB.
 
 # %%
 if stability:
@@ -264,8 +268,8 @@ if stability:
         "critic loss climbs on every seed:", ", ".join(m for m in stability if climbs[m]) or "none"
     )
     print(
-        "every variant that reaches 90% on every seed has a climbing loss:",
-        all(climbs[m] for m in stability if every_seed[m]),
+        "reach 90% on every seed without a climbing loss:",
+        ", ".join(m for m in stability if every_seed[m] and not climbs[m]) or "none",
     )
     pair = ("maxentirl/erb+eqb", "maxentirl/erb+eqb [frozen r]")
     if all(m in stability for m in pair):
@@ -280,12 +284,29 @@ if stability:
             f"{frozen['logp_expert']:+.2f}; Q(expert) - Q(learner) {learned['q_gap']:+.1f} vs "
             f"{frozen['q_gap']:+.1f}"
         )
+    pair = ("maxentirl/erb+eqb", "maxentirl/erb+eqb [policy-entropy-kept]")
+    if all(m in stability for m in pair):
+        paper_eqb, kept = (stability[m] for m in pair)
+        print(
+            "paper's EQB vs SAC's penalty kept on the policy's action: critic-loss slope "
+            + ", ".join(f"{v:+.3f}" for v in paper_eqb["slopes"])
+            + " vs "
+            + ", ".join(f"{v:+.3f}" for v in kept["slopes"])
+            + "; first at 90% "
+            f"{paper_eqb['first']} vs {kept['first']}; stays "
+            + ", ".join(f"{v:.0%}" for v in paper_eqb["stays"])
+            + " vs "
+            + ", ".join(f"{v:.0%}" for v in kept["stays"])
+        )
 
 # %% [markdown]
 # Where the frozen reward reaches 90% as fast and drifts as far as the learned one, the learned
 # reward is not what makes EQB fast on Hopper, nor what makes it drift: within these 20
-# iterations ERB+EQB imitates through its critic's targets on the expert rows. No variant that
-# keeps the speed-up also stays, so the toolkit keeps the paper's EQB as its default.
+# iterations ERB+EQB imitates through its critic's targets on the expert rows. With SAC's
+# penalty kept on the policy's action, the critic loss climbs far slower and EQB still falls
+# from the expert's level, and stays there less often: the dropped term explains most of the
+# drift, not the fall. No variant that keeps the speed-up also stays, so the toolkit keeps the
+# paper's EQB as its default.
 #
 # The study's README says what the study found when the README was written, with its numbers
 # (the lines above are the folder as it is now, with any run added since); the figure of the

@@ -292,10 +292,12 @@ def test_notebook_5_the_tables_hold_only_the_states_the_learner_visits():
 
 
 def test_notebook_6_a_frozen_reward_makes_eqb_as_fast_and_it_drifts_as_far():
-    """Notebook 6: with r(s) frozen at its initialisation the paper's EQB reaches 90% of the
-    expert as soon (within one iteration) and its critic loss climbs as the learned one's does;
-    every variant that reaches 90% on every seed has a climbing loss (the committed study)."""
-    from mujoco_exp.report import first_reach, load_groups, loss_slope
+    """Notebook 6 and the study's README: with r(s) frozen at its initialisation the paper's EQB
+    reaches 90% of the expert as soon (within one iteration) and its critic loss climbs as the
+    learned one's does. With SAC's penalty kept on the policy's action it is as fast, its loss
+    climbs a tenth as fast or slower, and it stays less and ends lower. The variants that
+    neither diverge nor reach 90% on both seeds keep a flat loss (|slope| <= 0.01)."""
+    from mujoco_exp.report import first_reach, load_groups, loss_slope, stays_fraction
 
     study = ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability"
     groups = {g.method: g for g in load_groups([str(study)])}
@@ -305,4 +307,15 @@ def test_notebook_6_a_frozen_reward_makes_eqb_as_fast_and_it_drifts_as_far():
     assert not np.isnan(first[frozen]).any()
     assert max(first[frozen]) <= max(first[learned]) + 1
     assert climbs[learned] and climbs[frozen]
-    assert all(climbs[m] for m, f in first.items() if not np.isnan(f).any())
+    kept = "maxentirl/erb+eqb [policy-entropy-kept]"
+    slope = {m: np.mean([loss_slope(x) for x in g.metrics["loss_q"]]) for m, g in groups.items()}
+    assert not np.isnan(first[kept]).any() and max(first[kept]) <= max(first[learned]) + 1
+    assert slope[kept] < 0.1 * slope[learned]
+    level = {m: 0.9 * g.expert for m, g in groups.items()}
+    stays = {m: np.mean([stays_fraction(c, level[m]) for c in g.det]) for m, g in groups.items()}
+    last = {m: g.det[:, -5:].mean() for m, g in groups.items()}
+    assert stays[kept] < stays[learned] and last[kept] < last[learned]
+    diverged = "maxentirl/erb+eqb [entropy-kept]"
+    flat = [m for m, f in first.items() if np.isnan(f).any() and m != diverged]
+    assert len(flat) == 5
+    assert all(abs(loss_slope(x)) <= 0.01 for m in flat for x in groups[m].metrics["loss_q"])
