@@ -323,6 +323,7 @@ STUDY_VARIANTS = [
     "minus-log2",
     "sac-plus-bonus",
     "entropy-kept",
+    "policy-entropy-kept",
 ]
 auc_of = {k: float(np.mean(v)) for k, v in study.items()}
 ETA_GRID = (1e-4, 1e-3, 1e-2)

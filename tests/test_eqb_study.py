@@ -43,3 +43,13 @@ def test_plumbing_variant_equals_erb_in_the_committed_study():
     for b in (10, 15):
         for lr in (1e-4, 1e-3, 1e-2):
             assert found[(b, lr, "no-next-action")] == found[(b, lr, "erb")]
+
+
+def test_the_policy_s_entropy_term_alone_lies_between_the_paper_and_both_terms():
+    """README: keeping only the policy's entropy term lies between the paper's EQB and the
+    appendix's form with both terms, in area, at every grid point."""
+    area = {k: np.mean(v) for k, v in committed().items()}
+    for b in (10, 15):
+        for lr in (1e-4, 1e-3, 1e-2):
+            paper, both = area[(b, lr, "paper")], area[(b, lr, "entropy-kept")]
+            assert paper < area[(b, lr, "policy-entropy-kept")] < both, (b, lr)

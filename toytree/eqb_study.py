@@ -37,6 +37,12 @@ VARIANTS: tuple[tuple[str, str, str, dict], ...] = (
         "erb+eqb",
         {"eqb_value": "entropy-kept"},
     ),
+    (
+        "policy-entropy-kept",
+        "EQB with the policy's entropy term",
+        "erb+eqb",
+        {"eqb_value": "policy-entropy-kept"},
+    ),
     ("frozen-reward", "EQB, reward frozen at init", "erb+eqb", {"reward_lr": 0.0}),
     (
         "sac-plus-bonus",
