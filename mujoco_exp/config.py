@@ -140,7 +140,7 @@ class DemoConfig:
 
     env: str = _doc("InvertedDoublePendulum-v5", "env id (a shipped expert must exist)")
     demos: str = _doc("experts/{env}/demos.npz", "demonstrations; {env} is the env id")
-    iterations: int = _doc(6, "IRL iterations of each run (about 1 min each on a laptop core)")
+    iterations: int = _doc(6, "IRL iterations of each run (about 40 s each with a core per run)")
     eval_episodes: int = _doc(5, "evaluation episodes per iteration (few, to keep it live)")
     seed: int = _doc(0, "seed of both runs")
     refresh: float = _doc(10.0, "seconds between redraws")

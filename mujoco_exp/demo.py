@@ -67,6 +67,10 @@ def run_demo(config: DemoConfig, on_update: Callable[[Path, str], None] | None =
                 break
             pending.wait(config.refresh)
         errors = [e for e in pending.get() if e]
+        # Let the workers exit on their own: the with-block's terminate() kills them before
+        # their semaphores are released, and Python warns of a leak at shutdown.
+        pool.close()
+        pool.join()
     if errors:
         raise UserError(errors[0])
     return png
