@@ -14,6 +14,12 @@ finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False)
 alphas = st.floats(min_value=1e-3, max_value=10.0)
 
 
+def test_soft_value_hand_computed():
+    # 2 - 0.2 * (-1.5) = 2.3: a likely action (log pi near 0) earns little entropy bonus
+    assert recipes.soft_value(2.0, -1.5, 0.2) == pytest.approx(2.3)
+    assert recipes.soft_value(2.0, 0.0, 0.2) == 2.0
+
+
 def test_sac_target_hand_computed():
     # y = 1 + 0.5 * (1 - 0) * (2 - 0.2 * (-1.5)) = 1 + 0.5 * 2.3
     assert recipes.sac_target(1.0, 0.0, 2.0, -1.5, gamma=0.5, alpha=0.2) == pytest.approx(2.15)

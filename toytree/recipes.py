@@ -50,6 +50,14 @@ def _where(mask: Array, a: Array, b: Array) -> Array:
 # --------------------------------------------------------------------------------------------
 
 
+def soft_value(q_targ: Array, logp: Array, alpha: float) -> Array:
+    """The entropy-regularised value of one sampled next action, the bracket of Eq. 1:
+
+    Q_m(s', a') - alpha log pi(a'|s').
+    """
+    return q_targ - alpha * logp
+
+
 def sac_target(
     reward: Array, done: Array, q_pi_targ: Array, logp_pi: Array, gamma: float, alpha: float
 ) -> Array:
@@ -58,7 +66,7 @@ def sac_target(
     ``q_pi_targ`` is Q_m(s', a~') (Eq. 5: the min over target critics) at a~' ~ pi(.|s'), and
     ``done`` is d: 1 only on real termination, so time-limit truncation still bootstraps.
     """
-    return reward + gamma * (1 - done) * (q_pi_targ - alpha * logp_pi)
+    return reward + gamma * (1 - done) * soft_value(q_pi_targ, logp_pi, alpha)
 
 
 def eqb_value(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> Array:
@@ -85,7 +93,9 @@ def eqb_value_with_entropy(
 
     The paper uses Eq. 6/10 (``eqb_value``); this form is kept for the sensitivity study.
     """
-    return eqb_value(q_expert_targ - alpha * logp_expert, q_pi_targ - alpha * logp_pi, alpha)
+    return eqb_value(
+        soft_value(q_expert_targ, logp_expert, alpha), soft_value(q_pi_targ, logp_pi, alpha), alpha
+    )
 
 
 def eqb_mixing_weight(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> Array:
@@ -156,9 +166,9 @@ def expert_row_value(
             raise ValueError("entropy-kept needs log pi(a'_E|s') (logp_expert)")
         return eqb_value_with_entropy(q_expert_targ, logp_expert, q_pi_targ, logp_pi, alpha_expert)
     if variant == "policy-entropy-kept":
-        return eqb_value(q_expert_targ, q_pi_targ - alpha * logp_pi, alpha_expert)
+        return eqb_value(q_expert_targ, soft_value(q_pi_targ, logp_pi, alpha), alpha_expert)
     if variant == "sac-plus-bonus":
-        return q_pi_targ - alpha * logp_pi + alpha_expert * np.log(2.0)
+        return soft_value(q_pi_targ, logp_pi, alpha) + alpha_expert * np.log(2.0)
     raise ValueError(f"unknown EQB value {variant!r}; choose from {', '.join(EQB_VALUES)}")
 
 
