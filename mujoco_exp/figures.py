@@ -1,5 +1,8 @@
 """The report's figures: the return curves of each env's methods (mean and one standard deviation
-over seeds) and the per-iteration critic and reward diagnostics of ``metrics.csv``."""
+over seeds) and the per-iteration critic and reward diagnostics of ``metrics.csv``.
+
+Figures are plain ``matplotlib.figure.Figure`` objects, outside pyplot (as in ``toytree.plots``):
+no backend to select, and nothing to close when reports are drawn in loops."""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.figure import Figure
 
 if TYPE_CHECKING:
     from mujoco_exp.report import Group
@@ -29,17 +33,13 @@ DIAGNOSTIC_PANELS = (
 def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
     """One figure per env of the per-iteration diagnostics in metrics.csv (means over seeds);
     runs written before the diagnostics existed have no such columns and are left out."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     written = []
     for env in sorted({g.env for g in groups}):
         members = [g for g in groups if g.env == env and "expert_td2" in g.metrics]
         if not members:
             continue
-        fig, axes = plt.subplots(2, 3, figsize=(15, 7.5))
+        fig = Figure(figsize=(15, 7.5))
+        axes = fig.subplots(2, 3)
         for ax, (title, columns, log) in zip(axes.flat, DIAGNOSTIC_PANELS, strict=True):
             for colour, g in enumerate(members):
                 m = dict(g.metrics)
@@ -65,27 +65,20 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
     return written
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Lay out, write and close a report figure (closed: reports are drawn in loops)."""
-    import matplotlib.pyplot as plt
-
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Lay out and write a report figure."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def plot(groups: list[Group], out: Path) -> list[Path]:
     """One figure per env: deterministic and stochastic return per iteration, each method's mean
     and one standard deviation over its seeds, against the expert's deterministic return."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     written = []
     for env in sorted({g.env for g in groups}):
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+        fig = Figure(figsize=(11, 4))
+        axes = fig.subplots(1, 2, sharey=True)
         for ax, kind in zip(axes, ("det", "stoch"), strict=True):
             for g in (g for g in groups if g.env == env):
                 curves = getattr(g, kind)

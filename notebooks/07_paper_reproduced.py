@@ -391,9 +391,9 @@ else:
 # `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
 # numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the same), read
 # by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own expert. The
-# runs are read, counted and drawn by `mujoco_exp.report`, `mujoco_exp.headline` and
-# `mujoco_exp.figures` (`load_groups`, `first_reach`, `level_cell`, `plot`); notebook 6 shows
-# the full report of every study.
+# runs are read and counted by `mujoco_exp.report` (`load_groups`, `first_reach`,
+# `final_table`) and `mujoco_exp.headline` (`level_cell`), and drawn by `mujoco_exp.figures`
+# (`plot`); notebook 6 shows the full report of every study.
 
 # %%
 from mujoco_exp import figures, headline, studies
