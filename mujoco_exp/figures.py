@@ -2,7 +2,8 @@
 over seeds) and the per-iteration critic and reward diagnostics of ``metrics.csv``.
 
 Figures are plain ``matplotlib.figure.Figure`` objects, outside pyplot (as in ``toytree.plots``):
-no backend to select, and nothing to close when reports are drawn in loops."""
+no backend to select, and nothing to close when reports are drawn in loops. matplotlib is
+imported when a figure is drawn, so ``headline`` and the table readers do not load it."""
 
 from __future__ import annotations
 
@@ -10,9 +11,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from mujoco_exp.report import Group
 
 
@@ -33,6 +35,8 @@ DIAGNOSTIC_PANELS = (
 def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
     """One figure per env of the per-iteration diagnostics in metrics.csv (means over seeds);
     runs written before the diagnostics existed have no such columns and are left out."""
+    from matplotlib.figure import Figure
+
     written = []
     for env in sorted({g.env for g in groups}):
         members = [g for g in groups if g.env == env and "expert_td2" in g.metrics]
@@ -75,6 +79,8 @@ def save_figure(fig: Figure, path: Path) -> Path:
 def plot(groups: list[Group], out: Path) -> list[Path]:
     """One figure per env: deterministic and stochastic return per iteration, each method's mean
     and one standard deviation over its seeds, against the expert's deterministic return."""
+    from matplotlib.figure import Figure
+
     written = []
     for env in sorted({g.env for g in groups}):
         fig = Figure(figsize=(11, 4))
