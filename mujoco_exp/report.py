@@ -20,6 +20,7 @@ import numpy as np
 
 from mujoco_exp.demos import expert_return
 from mujoco_exp.figures import plot, plot_diagnostics
+from mujoco_exp.runs import STOPPED_FILE
 from toytree import stats
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above
@@ -42,6 +43,7 @@ class Group:
     expert: float
     metrics: dict[str, np.ndarray]  # every other numeric metrics.csv column; NaN where absent
     setting: tuple[str, ...] = ()  # ``setting_tags`` of its runs
+    left_out: tuple[str, ...] = ()  # its runs still going, left out beside finished ones
 
 
 def find_runs(paths: list[str]) -> list[Path]:
@@ -92,11 +94,21 @@ def method_name(config: dict) -> str:
     return name + (f" [{', '.join(changes)}]" if changes else "")
 
 
+def still_going(run: Path, config: dict, rows: list[dict]) -> bool:
+    """A run with fewer rows than its configured iterations and no guard stop (``stopped.json``):
+    one that a later session resumes from its committed checkpoint."""
+    return len(rows) < config.get("iterations", 0) and not (run / STOPPED_FILE).exists()
+
+
 def load_groups(
     paths: list[str], expert_override: float | None = None, iterations: int | None = None
 ) -> list[Group]:
     """Runs grouped by env and method, each group cut to its shortest run and, when
-    ``iterations`` is given, to its first ``iterations`` iterations (a common budget)."""
+    ``iterations`` is given, to its first ``iterations`` iterations (a common budget).
+
+    A run ``still_going`` is left out of a group that holds a finished one (finished or
+    stopped by a guard), so that it does not cut their curves short; the group names it in
+    ``left_out``. A group whose runs are all still going is cut to its shortest run."""
     if iterations is not None and iterations < 1:
         raise UserError(f"--iterations must be positive, got {iterations}")
     found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
@@ -130,6 +142,15 @@ def load_groups(
             expert = expert_return(first_config["demos"])
         if expert is None:
             raise UserError(f"no expert return for {env}: pass --expert-return")
+        going = [still_going(run, config, rows) for _, config, rows, run in members]
+        left_out = ()
+        if not all(going):
+            left_out = tuple(
+                f"{run}: {len(rows)} of {config.get('iterations')} iterations, still going"
+                for (_, config, rows, run), g in zip(members, going, strict=True)
+                if g
+            )
+            members = [m for m, g in zip(members, going, strict=True) if not g]
         n = min(len(rows) for _, _, rows, _ in members)
         if iterations is not None:
             n = min(n, iterations)
@@ -149,6 +170,7 @@ def load_groups(
                 expert,
                 curves,
                 tuple(setting_tags(first_config)),
+                left_out,
             )
         )
     return groups
@@ -351,6 +373,9 @@ def report(
     lines += final_table(groups) + [""]
     lines += interval_table(groups) + [""]
     lines += stability_table(groups) + [""]
+    left_out = [run for g in groups for run in g.left_out]
+    if left_out:
+        lines += ["Left out (their groups hold finished runs):", *(f"- {r}" for r in left_out), ""]
     text = "\n".join(lines)
     (out_dir / "report.md").write_text(text)
     for path in plot(groups, out_dir) + plot_diagnostics(groups, out_dir):

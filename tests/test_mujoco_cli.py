@@ -204,6 +204,28 @@ def test_report_interval_estimates(tmp_path):
     assert "| maxentirl/erb+eqb | 2 | 10 | 0.55 [0.50, 0.60] | 1.00 [1.00, 1.00] |" in intervals
 
 
+def test_report_leaves_out_a_run_still_going_beside_finished_ones(tmp_path):
+    """A committed run that a later session resumes must not cut its finished seeds short;
+    a run stopped by a guard is a result and stays, and so do groups of runs all going."""
+    x = np.arange(1, 9)
+    for seed in (0, 1):
+        synthetic_run(tmp_path, "none", seed, list(10 * x), iterations=8)
+    synthetic_run(tmp_path, "none", 2, [90.0, 90.0, 90.0], iterations=8)
+    synthetic_run(tmp_path, "erb", 0, [5.0, 60.0], iterations=8)
+    synthetic_run(tmp_path, "erb", 1, [5.0, 5.0, 5.0], iterations=8)
+    none, erb = load_groups([str(tmp_path)], expert_override=100.0)
+    assert none.seeds == [0, 1] and none.det.shape == (2, 8)
+    assert none.left_out == (f"{tmp_path / 'none8_s2'}: 3 of 8 iterations, still going",)
+    assert erb.seeds == [0, 1] and erb.det.tolist() == [[5.0, 60.0], [5.0, 5.0]]
+    assert erb.left_out == ()
+    text = report([str(tmp_path)], str(tmp_path / "out"), expert_override=100.0)
+    assert "| maxentirl/none | 2 | 5 | 5, 5 | [5, 5] | - |" in text  # seed 2's 90 not in it
+    assert f"Left out (their groups hold finished runs):\n- {none.left_out[0]}" in text
+    (tmp_path / "none8_s2" / "stopped.json").write_text('{"reason": "diverged"}')
+    none, _ = load_groups([str(tmp_path)], expert_override=100.0)
+    assert none.seeds == [0, 1, 2] and none.det.shape == (3, 3) and none.left_out == ()
+
+
 def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):
     """A run folder keeps a copy of its demos' metadata, so report works from any directory."""
     for seed in range(2):

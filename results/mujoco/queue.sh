@@ -9,7 +9,7 @@
 # killed session leaves no stale lock). Lanes thus stay busy whatever the runs cost, and the
 # queue's first lines finish first. Every run resumes where it stopped, so running the queue
 # again continues it; a run whose metrics.csv already holds all its iterations is skipped
-# (committed runs carry no checkpoint, so it would start over).
+# (finished runs are committed without their checkpoint, so it would start over).
 # Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS [LANE]]   (ITERATIONS default 20;
 # LANE 0 or 1 runs that lane only, on its core, so a lane can start when its core is free)
 set -uo pipefail
