@@ -1,4 +1,4 @@
-"""Wall time of one Hopper-v5 IRL iteration (f-IRL settings, maxentirl, erb+eqb), by phase.
+"""Wall time of one IRL iteration (f-IRL settings, maxentirl, erb+eqb), by phase.
 
 Runs real iterations of ``mujoco_exp.irl.IRLRun`` and times: the SAC phase (5000 env steps,
 5000 updates) split into updates, batch building (ERB sampling + reward relabelling) and
@@ -7,9 +7,11 @@ learner falls early, so its trajectories and evaluation episodes take fewer env 
 good one's: the script also prints the iteration time extrapolated to trajectories that run
 all 1000 steps (10k rollout steps), from the measured cost per rollout step.
 
-    python benchmarks/mujoco_irl_iteration.py [--demos experts/Hopper-v5/demos.npz]
+    python benchmarks/mujoco_irl_iteration.py [--env Hopper-v5] [--demos experts/ENV/demos.npz]
                                               [--iterations 1] [--eval-episodes 20]
                                               [--objective maxentirl]
+
+Hopper-v5 uses f-IRL's 4 demonstration episodes and the other tasks its 16, as the studies do.
 
 With ``--objective js`` (or fkl, rkl) the reward step is f-IRL's: the discriminator's steps
 and the reward's gradient step, so its line gives the discriminator's cost beside SAC's.
@@ -28,6 +30,7 @@ import mujoco_exp.irl as irl_module
 from mujoco_exp import envs
 from mujoco_exp.config import OBJECTIVES, IRLConfig
 from mujoco_exp.irl import IRLRun
+from toytree.errors import UserError
 
 
 class Timer:
@@ -50,33 +53,29 @@ class Timer:
         return timed
 
 
-def demos_path(requested: str, tmp: Path) -> str:
+def demos_path(requested: str, env: str, tmp: Path) -> str:
     if Path(requested).exists():
         return requested
     from mujoco_exp.config import DemosConfig
     from mujoco_exp.demos import record_demos
 
-    actor = Path("experts/Hopper-v5/train/actor.pt")
+    actor = Path(f"experts/{env}/train/actor.pt")
     if not actor.exists():
-        raise SystemExit(f"no {requested} and no {actor}: train the Hopper expert first")
-    print(f"note: {requested} missing; demos from the Hopper expert in training ({actor})")
+        raise UserError(f"no {requested} and no {actor}: train the {env} expert first")
+    print(f"note: {requested} missing; demos from the {env} expert in training ({actor})")
     out = tmp / "demos.npz"
     record_demos(DemosConfig(expert=str(actor), episodes=4, eval_episodes=1, out=str(out)))
     return str(out)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--demos", default="experts/Hopper-v5/demos.npz")
-    parser.add_argument("--iterations", type=int, default=1)
-    parser.add_argument("--eval-episodes", type=int, default=20)
-    parser.add_argument("--objective", default="maxentirl", choices=OBJECTIVES)
-    args = parser.parse_args()
+def measure(args: argparse.Namespace) -> None:
     torch.set_num_threads(1)
+    demos = args.demos or f"experts/{args.env}/demos.npz"
     with tempfile.TemporaryDirectory() as tmp:
         config = IRLConfig(
-            env="Hopper-v5",
-            demos=demos_path(args.demos, Path(tmp)),
+            env=args.env,
+            demos=demos_path(demos, args.env, Path(tmp)),
+            expert_episodes=4 if args.env == "Hopper-v5" else 16,
             objective=args.objective,
             bootstrap="erb+eqb",
             eval_episodes=args.eval_episodes,
@@ -126,6 +125,20 @@ def main() -> None:
                 f"no evaluation), full-length trajectories: {full:.1f} s (target <= 25 s)"
             )
             print(f"  SAC updates are {dt['update'] / full:.0%} of it")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--env", default="Hopper-v5")
+    parser.add_argument("--demos", help="default: experts/ENV/demos.npz")
+    parser.add_argument("--iterations", type=int, default=1)
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--objective", default="maxentirl", choices=OBJECTIVES)
+    args = parser.parse_args()
+    try:
+        measure(args)
+    except UserError as e:  # an unknown env, missing demos, demos of another env
+        parser.exit(2, f"{parser.prog}: error: {e}\n")
 
 
 if __name__ == "__main__":
