@@ -53,7 +53,7 @@ class Timer:
         return timed
 
 
-def demos_path(requested: str, env: str, tmp: Path) -> str:
+def demos_path(requested: str, env: str, episodes: int, tmp: Path) -> str:
     if Path(requested).exists():
         return requested
     from mujoco_exp.config import DemosConfig
@@ -64,18 +64,19 @@ def demos_path(requested: str, env: str, tmp: Path) -> str:
         raise UserError(f"no {requested} and no {actor}: train the {env} expert first")
     print(f"note: {requested} missing; demos from the {env} expert in training ({actor})")
     out = tmp / "demos.npz"
-    record_demos(DemosConfig(expert=str(actor), episodes=4, eval_episodes=1, out=str(out)))
+    record_demos(DemosConfig(expert=str(actor), episodes=episodes, eval_episodes=1, out=str(out)))
     return str(out)
 
 
 def measure(args: argparse.Namespace) -> None:
     torch.set_num_threads(1)
     demos = args.demos or f"experts/{args.env}/demos.npz"
+    episodes = 4 if args.env == "Hopper-v5" else 16
     with tempfile.TemporaryDirectory() as tmp:
         config = IRLConfig(
             env=args.env,
-            demos=demos_path(demos, args.env, Path(tmp)),
-            expert_episodes=4 if args.env == "Hopper-v5" else 16,
+            demos=demos_path(demos, args.env, episodes, Path(tmp)),
+            expert_episodes=episodes,
             objective=args.objective,
             bootstrap="erb+eqb",
             eval_episodes=args.eval_episodes,

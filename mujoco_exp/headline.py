@@ -28,6 +28,7 @@ from mujoco_exp.report import (
     fmt_iters,
     load_groups,
     speedup,
+    still_going,
 )
 from mujoco_exp.runs import STOPPED_FILE
 from mujoco_exp.studies import metrics_rows
@@ -144,12 +145,12 @@ def split_finished(paths: list[str]) -> tuple[list[Path], list[str]]:
     line for each of the others: stopped by a guard (its ``stopped.json``), or still going."""
     finished, unfinished = [], []
     for run in find_runs(paths):
-        wanted = json.loads((run / "config.json").read_text()).get("iterations", 0)
-        done = metrics_rows(run)
+        config = json.loads((run / "config.json").read_text())
+        wanted, done = config.get("iterations", 0), metrics_rows(run)
         if (run / STOPPED_FILE).exists():
             reason = json.loads((run / STOPPED_FILE).read_text())["reason"]
             unfinished.append(f"- {run}: stopped after {done} of {wanted} iterations: {reason}")
-        elif done < wanted:
+        elif still_going(run, config, done):
             unfinished.append(f"- {run}: {done} of {wanted} iterations, not finished")
         else:
             finished.append(run)

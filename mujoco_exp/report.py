@@ -94,10 +94,10 @@ def method_name(config: dict) -> str:
     return name + (f" [{', '.join(changes)}]" if changes else "")
 
 
-def still_going(run: Path, config: dict, rows: list[dict]) -> bool:
-    """A run with fewer rows than its configured iterations and no guard stop (``stopped.json``):
-    one that a later session resumes from its committed checkpoint."""
-    return len(rows) < config.get("iterations", 0) and not (run / STOPPED_FILE).exists()
+def still_going(run: Path, config: dict, rows: int) -> bool:
+    """A run with fewer ``rows`` than its configured iterations and no guard stop
+    (``stopped.json``): one that a later session resumes from its committed checkpoint."""
+    return rows < config.get("iterations", 0) and not (run / STOPPED_FILE).exists()
 
 
 def load_groups(
@@ -142,7 +142,7 @@ def load_groups(
             expert = expert_return(first_config["demos"])
         if expert is None:
             raise UserError(f"no expert return for {env}: pass --expert-return")
-        going = [still_going(run, config, rows) for _, config, rows, run in members]
+        going = [still_going(run, config, len(rows)) for _, config, rows, run in members]
         left_out = ()
         if not all(going):
             left_out = tuple(
