@@ -5,16 +5,22 @@ full sharpness and its caption at once."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
+import psutil
 import pytest
 from course_build import ROOT, launch_chromium
 from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
@@ -46,15 +52,40 @@ def wait_until_listening(
     pytest.fail("voila did not start listening in time")
 
 
+@dataclass
+class VoilaServer:
+    port: int
+    process: subprocess.Popen
+    log: Path
+
+    def stacks(self) -> str:
+        """Every thread's stack in Voila's kernels and then in Voila itself, from SIGABRT and
+        PYTHONFAULTHANDLER (both write to the log), and the log's tail."""
+        for kernel in psutil.Process(self.process.pid).children(recursive=True):
+            with contextlib.suppress(psutil.Error):
+                kernel.send_signal(signal.SIGABRT)
+                kernel.wait(timeout=10)
+        self.process.send_signal(signal.SIGABRT)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self.process.wait(timeout=10)
+        return self.log.read_text()[-20000:]
+
+
 @contextmanager
-def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
-    """A Chromium page showing ``notebooks/NOTEBOOK`` served by Voila in smoke mode, once its
-    first slider panel's image is there."""
+def voila_server(notebook: str) -> Iterator[VoilaServer]:
+    """``notebooks/NOTEBOOK`` served by Voila in smoke mode on a free port of 127.0.0.1."""
     port = free_port()
+    # The kernels get an IPython folder of their own with history in memory, as nbclient's
+    # kernels have: no user profile runs in them and no SQLite history file is shared.
+    ipython_dir = Path(tempfile.mkdtemp(prefix="voila-ipython-"))
+    (ipython_dir / "profile_default").mkdir()
+    (ipython_dir / "profile_default" / "ipython_kernel_config.py").write_text(
+        'c.HistoryManager.hist_file = ":memory:"\n'
+    )
     # A file, not a pipe: nobody reads a pipe while the page loads, and a full one would stall
     # Voila; the file also gives a failed test the server's side of the story.
     with tempfile.NamedTemporaryFile("w", prefix="voila-", suffix=".log", delete=False) as out:
-        server = subprocess.Popen(
+        process = subprocess.Popen(
             [
                 sys.executable,
                 "-m",
@@ -65,30 +96,62 @@ def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
                 "--Voila.ip=127.0.0.1",
             ],
             cwd=ROOT,
-            env=dict(os.environ, COURSE_SMOKE="1"),
+            env=dict(
+                os.environ, COURSE_SMOKE="1", IPYTHONDIR=str(ipython_dir), PYTHONFAULTHANDLER="1"
+            ),
             stdout=out,
             stderr=subprocess.STDOUT,
         )
-    log = Path(out.name)  # the server holds its own descriptor of it
+    server = VoilaServer(port, process, Path(out.name))  # the server holds its own descriptor
     try:
-        wait_until_listening(port, server, log)
-        with sync_playwright() as playwright:
-            browser = launch_chromium(playwright)
-            page = browser.new_page(viewport=viewport)
-            try:
-                page.goto(f"http://127.0.0.1:{port}/", timeout=180_000)
-                page.wait_for_selector(f"{PANEL} img", timeout=180_000)
-                page.wait_for_function(
-                    f"() => document.querySelector('{PANEL} img').naturalWidth > 0"
-                )
-            except PlaywrightTimeoutError as error:
-                pytest.fail(f"{error.message}\nvoila's log:\n{log.read_text()[-3000:]}")
-            yield page
-            browser.close()
+        wait_until_listening(port, process, server.log)
+        yield server
     finally:
-        server.terminate()
-        server.wait(timeout=30)
-        log.unlink()
+        if process.poll() is None:
+            process.terminate()
+            process.wait(timeout=30)
+        server.log.unlink()
+        shutil.rmtree(ipython_dir, ignore_errors=True)
+
+
+# Seconds for a page to show its first slider panel: about 30 s here. Twice CI's first Voila page
+# stopped at "Executing 1 of 26" for the whole 180 s while the five pages after it loaded, so a
+# page that does not load is reported (with every thread's stack) and then tried once more on
+# a fresh server; the test fails only if that one does not load either.
+PAGE_TIMEOUT_S = (120, 180)
+
+
+@contextmanager
+def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
+    """A Chromium page showing ``notebooks/NOTEBOOK`` served by Voila in smoke mode, once its
+    first slider panel's image is there."""
+    with sync_playwright() as playwright:
+        browser = launch_chromium(playwright)
+        try:
+            for attempt, timeout_s in enumerate(PAGE_TIMEOUT_S, start=1):
+                with voila_server(notebook) as server:
+                    page = browser.new_page(viewport=viewport)
+                    try:
+                        page.goto(f"http://127.0.0.1:{server.port}/", timeout=timeout_s * 1000)
+                        page.wait_for_selector(f"{PANEL} img", timeout=timeout_s * 1000)
+                        page.wait_for_function(
+                            f"() => document.querySelector('{PANEL} img').naturalWidth > 0"
+                        )
+                    except PlaywrightTimeoutError as error:
+                        shown = page.evaluate("() => document.body.innerText.slice(0, 300)")
+                        report = (
+                            f"{notebook}, try {attempt}: {error.message}\n"
+                            f"the page shows: {shown!r}\nvoila's log:\n{server.stacks()}"
+                        )
+                        if attempt == len(PAGE_TIMEOUT_S):
+                            pytest.fail(report)
+                        warnings.warn(report, stacklevel=1)
+                        page.close()
+                        continue
+                    yield page
+                    return
+        finally:
+            browser.close()
 
 
 def test_moving_the_eta_slider_in_voila_redraws_the_plot():

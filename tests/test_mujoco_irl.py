@@ -190,6 +190,20 @@ def test_kill_9_then_same_command_resumes(demos, tmp_path):
     assert rows(out) == rows(reference.path)
 
 
+def test_irl_never_restarts_a_run_committed_without_its_checkpoint(demos, tmp_path):
+    """A finished run is committed without checkpoint.pt: the same command leaves its curve as
+    it is, and a longer budget is refused rather than started over from iteration 0."""
+    config = tiny(demos, tmp_path / "r", iterations=2)
+    run_irl(config, progress=False)
+    (tmp_path / "r" / "checkpoint.pt").unlink()
+    curve = (tmp_path / "r" / "metrics.csv").read_text()
+    run_irl(config, progress=False)
+    assert (tmp_path / "r" / "metrics.csv").read_text() == curve
+    with pytest.raises(UserError, match="holds 2 iterations without their checkpoint.pt"):
+        run_irl(dataclasses.replace(config, iterations=3), progress=False)
+    assert (tmp_path / "r" / "metrics.csv").read_text() == curve
+
+
 def tiny_expert(out: Path, **kw) -> ExpertConfig:
     """An InvertedPendulum expert run of a few hundred steps, 1 evaluation episode each."""
     base = dict(env=ENV, random_steps=100, hidden=16, eval_episodes=1, out=str(out))
