@@ -25,6 +25,7 @@ from tqdm import tqdm
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import MINARI_PREFIX, load_demos
 from mujoco_exp.envs import STREAM_LEARNER, episode_seed, evaluate, fixed_horizon_states
+from mujoco_exp.expert import save_actor
 from mujoco_exp.learner import Learner
 from mujoco_exp.nets import LOG_STD_MIN, RewardNet
 from mujoco_exp.objectives import (
@@ -319,6 +320,7 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     state = run.load()  # a corrupt checkpoint stops here, before anything is written
     if state is not None:
         irl.load_state_dict(state["irl"])
+        save_actor(run, irl.learner)  # the actor of the checkpoint's last row, as it was
     # The run keeps its expert's metadata, so a report needs no path to the demo file (the
     # config's path is relative to wherever the run was started).
     if not (run.path / "demos.json").exists():
@@ -341,6 +343,9 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
                 run.mark_stopped(len(run.rows()), str(e))
                 raise
             run.append_row(row)
+            # The evaluated actor, in train-expert's format, so that posture and demos read an
+            # IRL run's policy without its (large, uncommitted) checkpoint.
+            save_actor(run, irl.learner)
             run.save({"irl": irl.state_dict()}, n_rows=irl.iteration)
             run.stopped_file.unlink(missing_ok=True)  # a stop that no longer holds
             bar.update(1)

@@ -18,6 +18,7 @@ import torch
 import mujoco_exp.demos
 from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
 from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
+from mujoco_exp.envs import evaluate, make_env
 from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl
 from toytree.errors import UserError
@@ -188,6 +189,23 @@ def test_kill_9_then_same_command_resumes(demos, tmp_path):
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     reference = run_irl(tiny(demos, tmp_path / "ref", iterations=3, sac_steps=300), progress=False)
     assert rows(out) == rows(reference.path)
+
+
+def test_each_iteration_leaves_the_actor_it_evaluated(demos, tmp_path):
+    """actor.pt, evaluated as the run evaluates, gives its last row's returns exactly; a
+    resumed folder that lost it gets it back from the checkpoint."""
+    config = tiny(demos, tmp_path / "r", iterations=2)
+    run_irl(config, progress=False)
+    last = rows(tmp_path / "r")[-1]
+    saved, actor = load_actor_file(str(tmp_path / "r" / "actor.pt"))
+    assert saved["env"] == ENV and saved["total_steps"] == int(last["env_steps"])
+    ev = evaluate(make_env(ENV), actor, config.seed, config.eval_episodes, index=1)
+    assert ev["det_return_mean"] == float(last["det_return_mean"])
+    assert ev["stoch_return_mean"] == float(last["stoch_return_mean"])
+    written = (tmp_path / "r" / "actor.pt").read_bytes()
+    (tmp_path / "r" / "actor.pt").unlink()
+    run_irl(config, progress=False)
+    assert (tmp_path / "r" / "actor.pt").read_bytes() == written
 
 
 def test_irl_never_restarts_a_run_committed_without_its_checkpoint(demos, tmp_path):
