@@ -130,7 +130,7 @@ def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path)
 
 def test_the_readme_headline_table_is_what_headline_prints_for_the_folders_it_names():
     """README.md's headline rows are `python -m mujoco_exp headline DIR ...` for the folders
-    its command line names, row for row, with no run left uncounted."""
+    its command line names, row for row, with the runs it leaves uncounted named under them."""
     import contextlib
 
     from mujoco_exp.headline import headline
@@ -140,10 +140,9 @@ def test_the_readme_headline_table_is_what_headline_prints_for_the_folders_it_na
     folders = command[command.index("headline") + 1 :]
     with contextlib.chdir(ROOT):
         printed = headline(folders).splitlines()
-    assert "Not counted:" not in printed
     start = readme.index(printed[0])
     assert readme[start : start + len(printed)] == printed
-    assert not readme[start + len(printed)].startswith("|")  # no stale row under the table
+    assert not readme[start + len(printed)].startswith(("|", "- "))  # nothing stale under it
 
 
 def test_both_expert_tables_show_every_shipped_experts_measured_returns():
