@@ -57,17 +57,12 @@ def train_expert(config: ExpertConfig) -> RunDir:
     learner = Learner(config)  # checks the env before the run folder is touched
     run = RunDir(config.out, config, kind="expert", mutable=ExpertConfig.MUTABLE)
     actor_file = run.path / "actor.pt"
-    if actor_file.exists() and not run.checkpoint.exists():
-        # A shipped expert keeps its actor and curve but not its (large) checkpoint: never
-        # start such a folder again from scratch, which would overwrite both.
+    if actor_file.exists() and not run.checkpoint.exists():  # a shipped expert
         steps = load_actor_file(str(actor_file))[0]["total_steps"]
         best = max((float(row["det_return_mean"]) for row in run.rows()), default=-np.inf)
-        if steps >= config.steps or reached_target(config, best):
+        finished = steps >= config.steps or reached_target(config, best)
+        if run.finished_without_checkpoint(f"an expert trained for {steps} steps", finished):
             return run
-        raise UserError(
-            f"{run.path} holds an expert trained for {steps} steps without its "
-            f"checkpoint.pt, so it cannot be resumed; use another --out"
-        )
     state = run.load()
     elapsed, last_checkpoint, best_return = 0.0, 0, -np.inf
     if state is not None:

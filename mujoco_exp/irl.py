@@ -308,15 +308,10 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     irl = IRLRun(config)  # checks env and demos before the run folder is touched
     run = RunDir(config.out, config, kind="irl", mutable=("iterations",))
     done = len(run.rows())
-    if done and not run.checkpoint.exists():
-        # A finished run is committed without its (large) checkpoint: never start such a
-        # folder over, which would overwrite its curve.
-        if done >= config.iterations:
-            return run
-        raise UserError(
-            f"{run.path} holds {done} iterations without their checkpoint.pt, so it cannot be "
-            "resumed; use another --out"
-        )
+    if run.finished_without_checkpoint(
+        f"{done} iterations" if done else None, finished=done >= config.iterations
+    ):
+        return run
     state = run.load()  # a corrupt checkpoint stops here, before anything is written
     if state is not None:
         irl.load_state_dict(state["irl"])

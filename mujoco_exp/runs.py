@@ -145,6 +145,20 @@ class RunDir:
         torch.save({**state, "n_rows": n_rows}, buf)
         atomic_write_bytes(self.checkpoint, buf.getvalue())
 
+    def finished_without_checkpoint(self, held: str | None, finished: bool) -> bool:
+        """For a folder that holds results (``held`` says which) but no checkpoint.pt, as a
+        finished run is committed: True if the run is finished, so the caller leaves it as it
+        is; a ``UserError`` if not, since it cannot be resumed and starting it over would
+        overwrite what it holds. False when there is a checkpoint or nothing is held."""
+        if held is None or self.checkpoint.exists():
+            return False
+        if finished:
+            return True
+        raise UserError(
+            f"{self.path} holds {held} but no checkpoint.pt, so it cannot be resumed; "
+            "use another --out"
+        )
+
     def load(self) -> dict[str, Any] | None:
         """The last checkpoint (rows after it dropped from metrics.csv), or None for a new run."""
         if not self.checkpoint.exists():

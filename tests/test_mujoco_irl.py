@@ -217,7 +217,7 @@ def test_irl_never_restarts_a_run_committed_without_its_checkpoint(demos, tmp_pa
     curve = (tmp_path / "r" / "metrics.csv").read_text()
     run_irl(config, progress=False)
     assert (tmp_path / "r" / "metrics.csv").read_text() == curve
-    with pytest.raises(UserError, match="holds 2 iterations without their checkpoint.pt"):
+    with pytest.raises(UserError, match="holds 2 iterations but no checkpoint.pt"):
         run_irl(dataclasses.replace(config, iterations=3), progress=False)
     assert (tmp_path / "r" / "metrics.csv").read_text() == curve
 
