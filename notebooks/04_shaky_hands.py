@@ -323,7 +323,8 @@ print(f"slowest redraw: {max(shaky_panel.redraw_seconds):.3f} s")
 #
 #    BC leads from the first iteration: it reaches half of the expert's return at iteration
 #    19 ± 3, ERB+EQB at 26 ± 1 and ERB at 38 ± 1 (the table under the figure, 5 seeds), and
-#    MaxEntIRL stays near 0.14 all along. ERB+EQB's mean curve passes BC's at iteration 28 and
+#    MaxEntIRL stays near 0.14 over these 50 iterations (it climbs later: 0.29 at 100, 0.68 at
+#    300). ERB+EQB's mean curve passes BC's at iteration 28 and
 #    ERB's at iteration 43, and neither falls behind BC again up to iteration 300. BC has no
 #    reward to learn: from its first batch it climbs log π(a_E | s_E) on the expert's states,
 #    while the IRL learners' critics can prefer left only once the learned reward has grown

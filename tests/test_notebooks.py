@@ -251,6 +251,26 @@ def test_notebook_4_shaky_hands_slip_rate_and_curves():
     assert probe["holds"] == (means["bc"] < min(means["erb"], means["erb+eqb"]))
 
 
+def test_notebook_4_try_this_2_solution_says_what_its_curves_show():
+    """The solution's sentences: MaxEntIRL near 0.14 over the first 50 iterations (0.29 at 100,
+    0.68 at 300), ERB+EQB's and ERB's mean curves pass BC's at 28 and 43 and stay ahead."""
+    from toytree import ToyConfig, course_curves
+
+    base = ToyConfig(
+        shaky=0.2, parent_action=True, policy_lr=1e-2, iterations=300, eval_episodes=100
+    )
+    mean = {
+        m: course_curves.curves(base, m, 5).mean(axis=0)
+        for m in ("bc", "maxentirl", "erb", "erb+eqb")
+    }
+    maxentirl = mean["maxentirl"]
+    assert round(float(maxentirl[50]), 2) == 0.14 and maxentirl[:51].max() < 0.17
+    assert [round(float(maxentirl[k]), 2) for k in (100, 300)] == [0.29, 0.68]
+    for method, crossing in (("erb+eqb", 28), ("erb", 43)):
+        ahead = mean[method] > mean["bc"]
+        assert int(ahead.argmax()) == crossing and ahead[crossing:].all()
+
+
 def test_notebook_5_gains_are_the_package_s():
     _, probe = executed("05_branching")
     base = config_of(probe["config"])
