@@ -162,6 +162,19 @@ def test_a_bug_keeps_its_traceback(monkeypatch):
         main(["run"])
 
 
+def test_a_reader_that_leaves_early_gets_no_traceback():
+    """``python -m ... | head``: the pipe closes under a long print; exit 1, nothing on stderr."""
+    code = "import sys; from toytree.configcli import run_cli; "
+    code += "sys.exit(run_cli('x', lambda: print('row\\n' * 100_000)))"
+    writer = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    assert writer.stdout.read(4) == b"row\n"
+    writer.stdout.close()
+    assert writer.wait(timeout=60) == 1
+    assert writer.stderr.read() == b""
+
+
 def test_corrupt_curves_are_rejected(tmp_path):
     (tmp_path / "curves.csv").write_text("experiment,branching\nnonsense\n")
     done = toytree("claims", "--from", str(tmp_path))

@@ -23,6 +23,7 @@ import dataclasses
 import functools
 import inspect
 import math
+import os
 import re
 import sys
 import textwrap
@@ -44,7 +45,8 @@ class Parser(argparse.ArgumentParser):
 
 def run_cli(prog: str, main: Callable[[], None], interrupted: str = "interrupted") -> int:
     """Run ``main`` under the error policy; returns the process exit code (0, 2 for a
-    ``UserError``, 130 with the line ``interrupted`` after Ctrl-C)."""
+    ``UserError``, 130 with the line ``interrupted`` after Ctrl-C, 1 and no traceback when the
+    reader of stdout has gone, as ``| head`` does)."""
     try:
         main()
     except UserError as error:
@@ -54,6 +56,11 @@ def run_cli(prog: str, main: Callable[[], None], interrupted: str = "interrupted
     except KeyboardInterrupt:
         print(f"{prog}: {interrupted}", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader left (``| head``): not an error of ours. Python's documented recipe points
+        # stdout at devnull, so that the flush at exit does not raise again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except SystemExit as done:  # --help prints and exits 0 through argparse
         return done.code if isinstance(done.code, int) else 0
     return 0
