@@ -29,13 +29,19 @@ def test_every_variant_at_every_grid_point_with_five_seeds():
 
 
 @pytest.mark.parametrize("key", ["paper", "sac-plus-bonus"])
-def test_committed_row_recomputes_bit_for_bit(key):
-    """One grid point (b = 10, eta_pi = 1e-2, where 1000 iterations run fastest)."""
+def test_committed_row_recomputes_to_its_last_digits(key):
+    """One grid point (b = 10, eta_pi = 1e-2, where 1000 iterations run fastest).
+
+    Not bit for bit: another CPU may round differently in the last bit (measured: 1 ulp in one
+    seed's AUC of `sac-plus-bonus` on an AMD EPYC with AVX2 and no AVX-512, against the machine
+    that wrote the file). Bit-identical reruns on one machine are tested in
+    test_toytree_learner.py."""
     _, _, method, change = next(v for v in VARIANTS if v[0] == key)
     config = ToyConfig(branching=10, policy_lr=1e-2, **change)
     with np.errstate(all="ignore"):
         curves = learning_curves(config, method, range(5))
-    assert auc(curves, expert_return(config)).tolist() == committed()[(10, 1e-2, key)]
+    recomputed = auc(curves, expert_return(config))
+    np.testing.assert_allclose(recomputed, committed()[(10, 1e-2, key)], rtol=1e-12, atol=0)
 
 
 def test_plumbing_variant_equals_erb_in_the_committed_study():
