@@ -4,8 +4,9 @@ A row per task and method: the iterations until the mean deterministic return ov
 reaches 50, 70 and 90% of the expert's (each seed's own first iteration in brackets, "> N"
 where it never does in the N iterations run), the paper's number for the same cell (its
 Tables 2-4, MaxEntIRL on the v2 tasks), the speed-up over the method without bootstrapping at
-70% (ours, and the paper's), the return over the last ``FINAL_WINDOW`` iterations (the paper's
-tables do not say whether a method stays), and the expert returns (ours and the paper's).
+70% (ours on the seeds both methods hold, and the paper's), the return over the last
+``FINAL_WINDOW`` iterations (the paper's tables do not say whether a method stays), and the
+expert returns (ours and the paper's).
 Only runs that hold all their configured iterations are counted; the others (still running,
 or stopped by a divergence guard, which leaves ``stopped.json``) are listed under the table.
 """
@@ -27,7 +28,7 @@ from mujoco_exp.report import (
     first_reach,
     fmt_iters,
     load_groups,
-    speedup,
+    paired_speedup,
     still_going,
 )
 from mujoco_exp.runs import STOPPED_FILE
@@ -101,11 +102,7 @@ def speedup_cell(group: Group, groups: list[Group]) -> str:
     base = baseline_of(group, groups)
     if base is None or base is group:
         return "-"
-    level = 0.7 * group.expert
-    last, base_last = group.det.shape[1], base.det.shape[1]
-    ours = speedup(
-        first_reach(base.det.mean(0), level), base_last, first_reach(group.det.mean(0), level), last
-    )
+    ours = paired_speedup(group, base, 0.7 * group.expert)
     paper_ours, paper_base = paper_cell(group, 1), paper_cell(base, 1)
     if paper_ours is None or paper_base is None:
         return ours

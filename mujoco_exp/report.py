@@ -230,6 +230,29 @@ def speedup(base: float, base_last: int, ours: float, our_last: int) -> str:
     return f"{base / ours:.2f}x"
 
 
+def paired_speedup(g: Group, base: Group, level: float) -> str:
+    """The speed-up of ``g`` over ``base`` at ``level`` (a return), on the seeds both hold:
+    ``speedup`` of the iterations their seed means first reach it. Where the seed sets
+    differ the cell names the shared ones, since a mean over other seeds is another
+    experiment (a seed that happens to be slow would count on one side only)."""
+    shared = sorted(set(g.seeds) & set(base.seeds))
+    if not shared:
+        return "n/a (no shared seed)"
+
+    def mean_curve(group: Group) -> np.ndarray:
+        return group.det[[group.seeds.index(s) for s in shared]].mean(0)
+
+    cell = speedup(
+        first_reach(mean_curve(base), level),
+        base.det.shape[1],
+        first_reach(mean_curve(g), level),
+        g.det.shape[1],
+    )
+    if shared == sorted(g.seeds) == sorted(base.seeds):
+        return cell
+    return f"{cell} on seed{'s' * (len(shared) > 1)} {', '.join(map(str, shared))}"
+
+
 def table(groups: list[Group], level: float) -> list[str]:
     """Markdown table rows for one level: iterations, spread and speed-up over ``none``."""
     lines = [
@@ -249,8 +272,7 @@ def table(groups: list[Group], level: float) -> list[str]:
             ci = f"[{lo:.0f}, {hi:.0f}]" + (" (censored)" if hi > last else "")
         up = "-"
         if base is not None and base is not g:
-            b_last = base.det.shape[1]
-            up = speedup(first_reach(base.det.mean(0), level * g.expert), b_last, ours, last)
+            up = paired_speedup(g, base, level * g.expert)
         lines.append(
             f"| {g.env} | {g.method} | {len(g.seeds)} | {fmt_iters(ours, last)} | "
             f"{per_seed} | {ci} | {up} |"

@@ -148,7 +148,10 @@ def test_report_iterations_to_levels(tmp_path):
     tables = text.split("### ")[1:]
     # 50%: none at 5 (per seed 6, 5, 5), erb at 3, erb+eqb at 2 (30 i - 5 >= 50 at i = 2)
     assert "| maxentirl/none | 3 | 5 | 6, 5, 5 | [5, 6] | - |" in tables[0]
-    assert "| maxentirl/erb | 5 | 3 | 3, 3, 3, 3, 3 | [3, 3] | 1.67x |" in tables[0]
+    # erb has seeds 0-4, none 0-2: the speed-up is on the three seeds both hold
+    assert (
+        "| maxentirl/erb | 5 | 3 | 3, 3, 3, 3, 3 | [3, 3] | 1.67x on seeds 0, 1, 2 |" in tables[0]
+    )
     assert "| maxentirl/erb+eqb | 3 | 2 | 2, 2, 2 | [2, 2] | 2.50x |" in tables[0]
     # 90%: none never (its mean tops out at 80): "> 8"; erb+eqb at 3 -> speed-up > 8/3
     assert "| maxentirl/none | 3 | > 8 | > 8, > 8, > 8 | [9, 9] (censored) | - |" in tables[2]
@@ -322,6 +325,21 @@ def test_headline_table_beside_the_papers_numbers(tmp_path):
         "| Walker2d-v5 | f-IRL JS | 1 | 8 | 5 (5) | - | 7 (7) | - | > 8 (> 8) | - | - | "
         "60% (60%) | 100 (5284) |"
     )
+
+
+def test_speed_up_is_on_the_seeds_both_methods_hold(tmp_path):
+    """A mean over other seeds is another experiment: with MaxEntIRL on seeds 0 and 1 and
+    ERB+EQB on seed 0 only, the speed-up compares seed 0 with seed 0."""
+    x = np.arange(1, 9)
+    synthetic_run(tmp_path, "none", 0, list(10 * x), env="Hopper-v5")  # 70 at iteration 7
+    synthetic_run(tmp_path, "none", 1, list(5 * x), env="Hopper-v5")  # mean 7.5 i: never 70
+    synthetic_run(tmp_path, "erb+eqb", 0, list(35 * x), env="Hopper-v5")  # 70 at iteration 2
+    lines = headline_table(load_groups([str(tmp_path)], expert_override=100.0))
+    # 7 / 2 on seed 0, where the unpaired means would give "> 8 / 2"
+    assert "| 3.50x on seed 0 (paper 18.00x) |" in lines[3]
+    synthetic_run(tmp_path, "erb", 2, list(35 * x), env="Hopper-v5")
+    lines = headline_table(load_groups([str(tmp_path)], expert_override=100.0))
+    assert "| n/a (no shared seed) (paper 1.52x) |" in lines[3]
 
 
 def test_headline_counts_finished_runs_only(tmp_path):
