@@ -127,6 +127,11 @@ class IRLConfig(SACConfig):
         choices=REWARD_NETS,
     )
     freeze_reward: bool = _doc(False, "never update r(s): keep it at its initialisation")
+    reward_snapshot_every: int = _doc(
+        10,
+        "save r(s) under reward/ after every Nth iteration, at its initialisation and after "
+        "the last (0: those two only); mujoco_exp.snapshots",
+    )
     disc_steps: int = _doc(1200, "f-IRL: discriminator steps per iteration")
     disc_batch: int = _doc(800, "f-IRL: discriminator batch per class")
     disc_lr: float = _doc(3e-4, "f-IRL: discriminator learning rate")
@@ -216,6 +221,8 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
         raise ConfigError(f"--gamma must be in [0, 1), got {config.gamma}")
     if config.random_steps < 0 or config.checkpoint_buffer < 0:
         raise ConfigError("--random-steps and --checkpoint-buffer must be >= 0")
+    if getattr(config, "reward_snapshot_every", 0) < 0:
+        raise ConfigError("--reward-snapshot-every must be >= 0")
     if config.device not in ("auto", "cpu", "cuda") and not config.device.startswith("cuda:"):
         raise ConfigError(f"unknown device {config.device!r}; use auto, cpu or cuda")
     if require_paths and not getattr(config, "out", "x"):

@@ -36,6 +36,7 @@ from mujoco_exp.objectives import (
 )
 from mujoco_exp.runs import Diverged, RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import ROW_STATS, UpdateInfo
+from mujoco_exp.snapshots import is_snapshot_iteration, save_snapshot
 from toytree.errors import UserError
 from toytree.recipes import erb_batch
 
@@ -280,6 +281,22 @@ class IRLRun:
             self.reward_optimizer.step()
         return float(loss.detach()), disc_loss, means
 
+    def save_reward_snapshot(self, run_path: Path) -> None:
+        """r(s) as it is now, after ``self.iteration`` reward updates, if the schedule says so."""
+        config = self.config
+        if is_snapshot_iteration(self.iteration, config.reward_snapshot_every, config.iterations):
+            meta = {
+                "env": config.env,
+                "obs_dim": self.learner.obs_dim,
+                "hidden": config.reward_hidden,
+                "clamp": config.reward_clamp,
+                "structure": config.reward_net,
+                "objective": config.objective,
+                "bootstrap": config.bootstrap,
+                "seed": config.seed,
+            }
+            save_snapshot(run_path, self.reward, meta, self.iteration)
+
     def state_dict(self) -> dict:
         return {
             "learner": self.learner.state_dict(),
@@ -306,7 +323,8 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     """Run (or resume) an IRL run folder until ``config.iterations`` iterations are done."""
     torch.set_num_threads(1)
     irl = IRLRun(config)  # checks env and demos before the run folder is touched
-    run = RunDir(config.out, config, kind="irl", mutable=("iterations",))
+    # The snapshot schedule changes no result: runs made before it existed resume under it.
+    run = RunDir(config.out, config, kind="irl", mutable=("iterations", "reward_snapshot_every"))
     done = len(run.rows())
     if run.finished_without_checkpoint(
         f"{done} iterations" if done else None, finished=done >= config.iterations
@@ -316,6 +334,8 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
     if state is not None:
         irl.load_state_dict(state["irl"])
         save_actor(run, irl.learner)  # the actor of the checkpoint's last row, as it was
+    else:
+        irl.save_reward_snapshot(run.path)  # the initialisation
     # The run keeps its expert's metadata, so a report needs no path to the demo file (the
     # config's path is relative to wherever the run was started).
     if not (run.path / "demos.json").exists():
@@ -337,6 +357,7 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
             except Diverged as e:
                 run.mark_stopped(len(run.rows()), str(e))
                 raise
+            irl.save_reward_snapshot(run.path)
             run.append_row(row)
             # The evaluated actor, in train-expert's format, so that posture and demos read an
             # IRL run's policy without its (large, uncommitted) checkpoint.

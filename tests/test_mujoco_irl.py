@@ -358,3 +358,28 @@ def test_ant_observes_what_firl_observed():
     assert obs.shape == (27,)
     np.testing.assert_allclose(obs, np.concatenate([data.qpos[2:], data.qvel]), rtol=1e-6)
     assert make_env("Hopper-v5").observation_space.shape == (11,)
+
+
+def test_reward_snapshots_follow_their_schedule_and_reload_exactly(demos, tmp_path):
+    from mujoco_exp.snapshots import load_snapshot, snapshot_path
+
+    config = tiny(demos, tmp_path / "r", iterations=3, reward_snapshot_every=2)
+    run = run_irl(config, progress=False)
+    saved = sorted(p.name for p in (run.path / "reward").iterdir())
+    assert saved == ["iter0000.pt", "iter0002.pt", "iter0003.pt"]  # init, every 2nd, last
+    live = IRLRun(config)
+    live.load_state_dict(torch.load(run.checkpoint, weights_only=False)["irl"])
+    net, meta = load_snapshot(snapshot_path(run.path, 3), env=ENV)
+    states = torch.as_tensor(np.random.default_rng(0).normal(size=(500, 4)), dtype=torch.float32)
+    with torch.no_grad():
+        assert torch.equal(net(states), live.reward(states))
+        # The initialisation differs from the learned net: the snapshots are not one net saved
+        # three times.
+        first, _ = load_snapshot(snapshot_path(run.path, 0))
+        assert not torch.equal(first(states), net(states))
+    assert (meta["iteration"], meta["bootstrap"], meta["seed"]) == (3, "none", 0)
+    with pytest.raises(UserError, match="learned on InvertedPendulum-v5, not on Hopper-v5"):
+        load_snapshot(snapshot_path(run.path, 3), env="Hopper-v5")
+    (tmp_path / "bad.pt").write_bytes(b"not a snapshot")
+    with pytest.raises(UserError, match="is corrupt"):
+        load_snapshot(tmp_path / "bad.pt")
