@@ -52,21 +52,29 @@ def reached_target(config: ExpertConfig, best_return: float) -> bool:
     return config.stop_at_return != 0 and best_return >= config.stop_at_return
 
 
-def train_expert(config: ExpertConfig) -> RunDir:
+def train_expert(
+    config: ExpertConfig, reward: torch.nn.Module | None = None, kind: str = "expert"
+) -> RunDir:
+    """SAC on the true reward, or with every batch's rewards relabelled by a frozen ``reward``
+    r(s) (``mujoco_exp.transfer``); evaluations always pay the true reward."""
     torch.set_num_threads(1)
     learner = Learner(config)  # checks the env before the run folder is touched
-    run = RunDir(config.out, config, kind="expert", mutable=ExpertConfig.MUTABLE)
+    run = RunDir(config.out, config, kind=kind, mutable=type(config).MUTABLE)
     actor_file = run.path / "actor.pt"
-    if actor_file.exists() and not run.checkpoint.exists():  # a shipped expert
-        steps = load_actor_file(str(actor_file))[0]["total_steps"]
-        best = max((float(row["det_return_mean"]) for row in run.rows()), default=-np.inf)
+    rows = run.rows()
+    if not run.checkpoint.exists() and (actor_file.exists() or rows):  # shipped or committed
+        if actor_file.exists():
+            steps = load_actor_file(str(actor_file))[0]["total_steps"]
+        else:  # committed without its actors: its curve says how far it went
+            steps = int(rows[-1]["step"]) if rows else 0
+        best = max((float(row["det_return_mean"]) for row in rows), default=-np.inf)
         finished = steps >= config.steps or reached_target(config, best)
-        if run.finished_without_checkpoint(f"an expert trained for {steps} steps", finished):
+        if run.finished_without_checkpoint(f"a {kind} run of {steps} steps", finished):
+            run.release()
             return run
-    state = run.load()
+    state = run.load("learner", learner.load_state_dict)  # a foreign one writes nothing
     elapsed, last_checkpoint, best_return = 0.0, 0, -np.inf
     if state is not None:
-        learner.load_state_dict(state["learner"])
         elapsed, last_checkpoint = state["elapsed"], learner.total_steps
         best_return = state.get("best_return", -np.inf)  # older checkpoints did not keep it
     n_rows = len(run.rows())
@@ -94,13 +102,21 @@ def train_expert(config: ExpertConfig) -> RunDir:
     bar = tqdm(
         total=config.steps,
         initial=learner.total_steps,
-        desc=f"expert {config.env}",
+        desc=f"{kind} {config.env}",
         unit="step",
         smoothing=0.05,
         mininterval=5,
     )
+
+    def relabelled_batch() -> dict[str, torch.Tensor]:
+        batch = learner.uniform_batch()
+        with torch.no_grad():
+            batch["rew"] = reward(batch["obs"])  # r(s) of the state, as in the IRL loop
+        return batch
+
+    batch_fn = learner.uniform_batch if reward is None else relabelled_batch
     while learner.total_steps < config.steps and not reached_target(config, best_return):
-        learner.run(1, learner.uniform_batch, record)
+        learner.run(1, batch_fn, record)
         bar.update(1)
         if learner.total_steps % config.eval_every == 0:
             loss_q, loss_pi = np.mean(losses, axis=0) if losses else (float("nan"),) * 2
@@ -144,6 +160,7 @@ def train_expert(config: ExpertConfig) -> RunDir:
     bar.close()
     if last_checkpoint != learner.total_steps or state is None:
         checkpoint()
+    run.release()
     return run
 
 

@@ -123,6 +123,7 @@ class SAC:
             L_Q = sum_i mean_batch (Q_i(s, a) - target)^2,  target = y_E on EQB rows, else y
         Actor (Eq. 3), reparameterised a~ = tanh(mu + std eps):
             L_pi = mean_batch (alpha log pi(a~|s) - min_i Q_i(s, a~))
+        (with ``actor_rows`` the mean is over those rows; with ``actor_alpha`` alpha is per row)
         Temperature (optional): L_alpha = -log alpha * mean(log pi(a~|s) + target entropy).
         Targets: theta_targ <- (1 - tau) theta_targ + tau theta.
 
@@ -143,7 +144,11 @@ class SAC:
 
         pi, logp_pi = self.actor(o)
         q_pi = self.critic(o, pi).min(0).values
-        loss_pi = (alpha * logp_pi - q_pi).mean()
+        # Variants (IRLConfig): a per-row entropy weight (``actor_alpha``) and the rows the
+        # loss averages over (``actor_rows``, a boolean mask); SAC's loss without either.
+        loss_pi_rows = batch.get("actor_alpha", alpha) * logp_pi - q_pi
+        actor_rows = batch.get("actor_rows")
+        loss_pi = (loss_pi_rows if actor_rows is None else loss_pi_rows[actor_rows]).mean()
         self.pi_optimizer.zero_grad(set_to_none=True)
         # Gradients for the actor only: the critic's weight gradients are never computed.
         loss_pi.backward(inputs=list(self.actor.parameters()))

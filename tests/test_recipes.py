@@ -155,3 +155,17 @@ def test_erb_batch_pure_learner_and_pure_expert():
     assert recipes.erb_batch(expert, learner, 8, 1.0, rng)["x"].sum() == 8
     with pytest.raises(ValueError, match="empty"):
         recipes.erb_batch(expert, {"x": np.zeros(0)}, 8, 0.5, rng)
+
+
+def test_sqil_reward_linear_schedule_and_first_rows_by_hand():
+    from toytree.recipes import first_rows, linear_schedule, sqil_reward
+
+    assert sqil_reward(np.array([True, False, True])).tolist() == [1.0, 0.0, 1.0]
+    assert [linear_schedule(0.5, 0.1, i, 4) for i in range(6)] == pytest.approx(
+        [0.5, 0.4, 0.3, 0.2, 0.1, 0.1]
+    )
+    assert linear_schedule(0.5, 0.1, 3, 0) == 0.5  # over = 0: constant
+    mask = np.array([True, False, True, True, True, False])
+    assert first_rows(mask, 0.5).tolist() == [True, False, True, False, False, False]
+    assert first_rows(mask, 0.0).tolist() == [False] * 6
+    assert first_rows(mask, 1.0).tolist() == mask.tolist()

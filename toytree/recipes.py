@@ -272,3 +272,33 @@ def _as_backend(flags: np.ndarray, like: Array) -> Array:
 
         return torch.as_tensor(flags, device=like.device)
     return flags
+
+
+# --------------------------------------------------------------------------------------------
+# Neighbours and schedules: SQIL, and recipes that change over the iterations
+# --------------------------------------------------------------------------------------------
+
+
+def sqil_reward(is_expert: Array) -> Array:
+    """SQIL's reward (Reddy et al., 2019, Algorithm 1): r = 1 on expert transitions and r = 0
+    on the learner's, in place of a learned r(s); with ERB batches and the plain SAC target
+    (Eq. 1) this is SQIL with SAC. The imitation baseline EQB is measured against: a constant
+    bonus on expert rows and no reward learning."""
+    return is_expert * 1.0 if _is_torch(is_expert) else is_expert.astype(np.float32)
+
+
+def linear_schedule(start: float, end: float, iteration: int, over: int) -> float:
+    """A value that moves linearly from ``start`` in iteration 1 to ``end`` from iteration
+    ``over + 1`` on (``iteration`` counts the iterations already done; ``over`` = 0 keeps
+    ``start``). Used to anneal EQB to ERB and to decay the expert fraction (Hybrid IRL,
+    Ren et al., 2024, decays its expert share)."""
+    if over <= 0:
+        return start
+    return start + (end - start) * min(1.0, iteration / over)
+
+
+def first_rows(mask: Array, share: float) -> Array:
+    """``mask`` with only its first round(share * count) True entries kept: a share of a
+    batch's EQB rows (the rows are sampled uniformly, so the first ones are a uniform pick)."""
+    count = int(round(share * float(mask.sum())))
+    return mask & (mask.cumsum(0) <= count)

@@ -10,6 +10,10 @@
 # queue's first lines finish first. Every run resumes where it stopped, so running the queue
 # again continues it; a run whose metrics.csv already holds all its iterations is skipped
 # (finished runs are committed without their checkpoint, so it would start over).
+# A queue whose file holds the line "#! transfer" runs `mujoco_exp transfer` instead (Hopper-v5,
+# 10 evaluation episodes, FLAGS last); such a run is finished at --steps / 10000 rows (200000 by
+# default), and a line whose --reward snapshot does not exist yet is passed over until it does
+# (an IRL run of another queue writes it).
 # Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS [LANE]]   (ITERATIONS default 20;
 # LANE 0 or 1 runs that lane only, on its core, so a lane can start when its core is free)
 set -uo pipefail
@@ -17,20 +21,33 @@ cd "$(dirname "$0")/../.."
 . .venv/bin/activate
 queue=$1 iters=${2:-20} only=${3:-} dir=$(dirname "$1")
 mkdir -p "$dir/.locks"
+transfer=0
+grep -qx '#! transfer' "$queue" && transfer=1
 lane() {  # lane index = core
   grep -v '^#' "$queue" | while read -r name seed flags; do
     [[ -z $name ]] && continue
     n=$iters
     [[ " $flags " =~ " --iterations "([0-9]+)" " ]] && n=${BASH_REMATCH[1]}
+    if ((transfer)); then
+      n=20
+      [[ " $flags " =~ " --steps "([0-9]+)" " ]] && n=$((BASH_REMATCH[1] / 10000))
+      if [[ " $flags " =~ " --reward "([^ ]+)" " && ! -f ${BASH_REMATCH[1]} ]]; then
+        continue  # its snapshot is still to be written
+      fi
+    fi
     metrics="$dir/$name/seed$seed/metrics.csv"
     rows=0
     [[ -f $metrics ]] && rows=$(($(wc -l < "$metrics") - 1))
     ((rows >= n)) && continue
     # -n: a run the other lane holds is skipped, not waited for; -E 75 tells that case apart.
+    if ((transfer)); then
+      command=(transfer --env Hopper-v5 --seed "$seed" --eval-episodes 10)
+    else
+      command=(irl --env Hopper-v5 --demos experts/Hopper-v5/demos.npz --objective maxentirl
+        --bootstrap erb+eqb --seed "$seed" --iterations "$iters" --eval-episodes 10)
+    fi
     flock -n -E 75 "$dir/.locks/$name-seed$seed" \
-      nice -n 10 taskset -c "$1" python -m mujoco_exp irl --env Hopper-v5 \
-      --demos experts/Hopper-v5/demos.npz --objective maxentirl --bootstrap erb+eqb \
-      --seed "$seed" --iterations "$iters" --eval-episodes 10 $flags \
+      nice -n 10 taskset -c "$1" python -m mujoco_exp "${command[@]}" $flags \
       --out "$dir/$name/seed$seed" < /dev/null
     rc=$?
     ((rc == 75)) && echo "lane $1: $name seed $seed is held by the other lane"
