@@ -1,4 +1,5 @@
-"""Command line: ``python -m mujoco_exp train-expert|demos|irl|sweep|report|headline|posture|demo``.
+"""Command line: ``python -m mujoco_exp COMMAND``, one of train-expert, demos, irl, transfer,
+reward-states, reward-quality, sweep, report, headline, posture, demo.
 
 Every bad input ends with one line on stderr and exit code 2 (no traceback); a bug shows its
 traceback (``toytree.configcli.run_cli``, the policy of ``python -m toytree`` too).
@@ -8,7 +9,14 @@ from __future__ import annotations
 
 import argparse
 
-from mujoco_exp.config import DemoConfig, DemosConfig, ExpertConfig, IRLConfig, validate
+from mujoco_exp.config import (
+    DemoConfig,
+    DemosConfig,
+    ExpertConfig,
+    IRLConfig,
+    TransferConfig,
+    validate,
+)
 from toytree.configcli import (
     Parser,
     comma_separated,
@@ -62,6 +70,15 @@ def _irl(args: argparse.Namespace) -> None:
     print(f"irl run in {run.path}")
 
 
+def _transfer(args: argparse.Namespace) -> None:
+    config = config_from_args(args, TransferConfig)
+    validate(config)  # before the import of torch: a bad flag is refused at once
+    from mujoco_exp.transfer import run_transfer
+
+    run = run_transfer(config)
+    print(f"transfer run in {run.path}")
+
+
 SWEEP_GRID = ("env", "seed", "objective", "bootstrap", "demos", "out")
 
 
@@ -81,15 +98,48 @@ def _sweep(args: argparse.Namespace) -> None:
 
 
 def _report(args: argparse.Namespace) -> None:
-    from mujoco_exp.report import report
+    from mujoco_exp.report import find_runs, report
+    from mujoco_exp.transfer import transfer_report
 
+    transfer = transfer_report(args.runs, args.out, args.expert_return)
+    if transfer is None:
+        print(report(args.runs, args.out, args.expert_return, args.iterations))
+        return
+    print(transfer)
+    try:
+        find_runs(args.runs)
+    except UserError:
+        return  # transfer runs alone
+    print()
     print(report(args.runs, args.out, args.expert_return, args.iterations))
+
+
+def _reward_states(args: argparse.Namespace) -> None:
+    if args.episodes < 1:
+        raise UserError(f"--episodes must be positive, got {args.episodes}")
+    from mujoco_exp.reward_quality import build_state_set
+
+    counts = build_state_set(args.env, args.demos, args.middling_actor, args.out, args.episodes)
+    print(f"{sum(counts.values())} states in {args.out}: {counts}")
+
+
+def _reward_quality(args: argparse.Namespace) -> None:
+    from mujoco_exp.reward_quality import quality_table
+
+    print("\n".join(quality_table(args.runs, args.states)))
 
 
 def _headline(args: argparse.Namespace) -> None:
     from mujoco_exp.headline import headline
 
     print(headline(args.studies))
+
+
+def _migrate_metrics(args: argparse.Namespace) -> None:
+    from mujoco_exp.runs import migrate_metrics
+
+    columns = [c.strip() for c in args.add.split(",")]
+    print(f"{migrate_metrics(args.run, columns)}: added {', '.join(columns)}")
 
 
 def _posture(args: argparse.Namespace) -> None:
@@ -120,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("irl", help="MaxEntIRL / f-IRL with ERB and EQB (resumable)")
     add_arguments(p, IRLConfig)
     p.set_defaults(func=_irl)
+    p = sub.add_parser("transfer", help="fresh SAC on a frozen reward snapshot (resumable)")
+    add_arguments(p, TransferConfig)
+    p.set_defaults(func=_transfer)
     p = sub.add_parser("sweep", help="env x method x seed IRL runs in parallel processes")
     p.add_argument("--envs", default="Hopper-v5", help="comma-separated env ids")
     p.add_argument(
@@ -144,7 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--address",
         default="",
-        help="ray: cluster address (auto, ray://HOST:10001); default a local Ray",
+        help="ray: cluster address, auto or the head's HOST:PORT (GCS port, 6379 unless "
+        "set); default a local Ray",
     )
     add_arguments(p, IRLConfig, exclude=SWEEP_GRID)
     p.set_defaults(func=_sweep)
@@ -155,7 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--expert-return",
         type=finite_float,
         default=None,
-        help="deterministic expert return (default: read from the demos' .json)",
+        help="the expert level that shares are shares of (default: the demonstrations' "
+        "average return, from the demos' .json)",
     )
     p.add_argument(
         "--iterations",
@@ -164,9 +219,28 @@ def build_parser() -> argparse.ArgumentParser:
         help="read only each run's first N iterations (compare at a common budget)",
     )
     p.set_defaults(func=_report)
+    p = sub.add_parser("reward-states", help="the fixed state set that reward-quality reads")
+    p.add_argument("--env", default="Hopper-v5", help="gymnasium MuJoCo env id")
+    p.add_argument("--demos", required=True, help="demonstrations .npz: the expert's states")
+    p.add_argument("--middling-actor", required=True, help="actor.pt of a middling policy")
+    p.add_argument("--episodes", type=int, default=5, help="middling episodes (random: 20x)")
+    p.add_argument("--out", required=True, help="state set NAME.npz (NAME.json beside it)")
+    p.set_defaults(func=_reward_states)
+    p = sub.add_parser("reward-quality", help="correlations of reward snapshots with the task's")
+    p.add_argument("runs", nargs="+", help="IRL run folders, or folders holding them")
+    p.add_argument("--states", required=True, help="state set written by reward-states")
+    p.set_defaults(func=_reward_quality)
     p = sub.add_parser("headline", help="one table of every task, beside the paper's numbers")
     p.add_argument("studies", nargs="+", help="study folders (or run folders) to tabulate")
     p.set_defaults(func=_headline)
+    p = sub.add_parser(
+        "migrate-metrics", help="add columns to a run's metrics.csv that an older version lacks"
+    )
+    p.add_argument("run", help="a run folder")
+    p.add_argument(
+        "--add", required=True, help="comma-separated column names (empty in the rows it holds)"
+    )
+    p.set_defaults(func=_migrate_metrics)
     p = sub.add_parser("posture", help="how much of an episode an expert spends on its back")
     p.add_argument("actor", help="an actor.pt written by train-expert")
     p.add_argument("--episodes", type=int, default=3, help="deterministic episodes (default: 3)")

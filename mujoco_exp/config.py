@@ -17,8 +17,12 @@ from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 
 OBJECTIVES = ("maxentirl", "fkl", "rkl", "js")
-BOOTSTRAPS = ("none", "erb", "erb+eqb")
+# sqil: ERB batches with reward 1 on expert rows and 0 on learner rows, no reward learning
+# (Reddy et al., 2019), the imitation baseline EQB is compared with.
+BOOTSTRAPS = ("none", "erb", "erb+eqb", "sqil")
+ACTOR_ROWS = ("all", "learner")
 REWARD_NETS = ("firl", "mlp")  # the layer structures of mujoco_exp.nets.RewardNet
+DISC_NETS = ("firl", "relu")  # mujoco_exp.objectives.make_discriminator
 
 
 def _doc(default: Any, help_text: str, **kw: Any) -> Any:
@@ -72,6 +76,25 @@ class ExpertConfig(SACConfig):
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
 
+TRUE_REWARD = "true"
+
+
+@dataclass
+class TransferConfig(ExpertConfig):
+    """``transfer``: SAC from scratch on a frozen reward, evaluated on the true one."""
+
+    reward: str = _doc(
+        TRUE_REWARD,
+        "reward to train on: a snapshot reward/iterNNNN.pt of an irl run, or true (the "
+        "task's own reward: the control)",
+    )
+    # The IRL loop's SAC, not the expert's: 1000 random steps, as f-IRL's learners.
+    random_steps: int = _doc(1000, "uniform random actions for the first N env steps")
+    steps: int = _doc(200_000, "environment steps in total")
+    MUTABLE = ("steps", "checkpoint_every", "checkpoint_minutes")
+    out: str = _doc("", "run folder (created; resumed when it already holds this run)")
+
+
 @dataclass
 class DemosConfig:
     """``demos``: roll a trained expert out into the demonstration schema."""
@@ -111,6 +134,29 @@ class IRLConfig(SACConfig):
     eqb_without_next_action: bool = _doc(
         False, "EQB plumbing check: ignore every a'_E, so erb+eqb must equal erb bit for bit"
     )
+    eqb_anneal: int = _doc(
+        0,
+        "EQB annealed to ERB: the share of expert rows using V_EQB falls linearly from 1 in "
+        "iteration 1 to 0 from iteration N + 1 on (0: never annealed)",
+    )
+    expert_fraction_final: float = _doc(
+        -1.0,
+        "ERB: the expert fraction falls linearly from --expert-fraction in iteration 1 to this "
+        "from iteration --expert-fraction-decay + 1 on (-1: constant), as Hybrid IRL decays it",
+    )
+    expert_fraction_decay: int = _doc(
+        0, "ERB: iterations over which the expert fraction falls to --expert-fraction-final"
+    )
+    actor_rows: str = _doc(
+        "all",
+        "rows of the actor's loss (Eq. 3): all, or learner (no policy step at expert states)",
+        choices=ACTOR_ROWS,
+    )
+    actor_alpha_expert: bool = _doc(
+        False,
+        "the actor's entropy weight on expert rows is alpha_E, V_EQB's temperature (Eq. 6), "
+        "instead of SAC's alpha",
+    )
     expert_episodes: int = _doc(4, "demo episodes used (f-IRL: Hopper 4, others 16)")
     iterations: int = _doc(200, "IRL iterations (f-IRL Hopper: 200)")
     sac_steps: int = _doc(5000, "SAC env steps per iteration on the learned reward")
@@ -132,6 +178,14 @@ class IRLConfig(SACConfig):
         "save r(s) under reward/ after every Nth iteration, at its initialisation and after "
         "the last (0: those two only); mujoco_exp.snapshots",
     )
+    disc_net: str = _doc(
+        "firl",
+        "f-IRL's discriminator: firl (its ResNetAIRLDisc: Linear, --disc-blocks residual tanh "
+        "blocks, Linear, logit clamped to +-10) or relu (three residual ReLU blocks of two "
+        "Linear layers, no clamp: the runs made before it; a config.json without disc_net)",
+        choices=DISC_NETS,
+    )
+    disc_blocks: int = _doc(2, "residual blocks of the firl discriminator (f-IRL: 2, Ant 5)")
     disc_steps: int = _doc(1200, "f-IRL: discriminator steps per iteration")
     disc_batch: int = _doc(800, "f-IRL: discriminator batch per class")
     disc_lr: float = _doc(3e-4, "f-IRL: discriminator learning rate")
@@ -177,6 +231,8 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
             raise ConfigError("--expert and --out NAME.npz are required (or --from-demos)")
         return
     positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
+    if isinstance(config, TransferConfig) and config.stop_at_return:
+        raise ConfigError("transfer runs every step of its budget: --stop-at-return is not used")
     if isinstance(config, ExpertConfig):
         positive += ["steps", "eval_every", "checkpoint_every", "checkpoint_minutes"]
     if isinstance(config, IRLConfig):
@@ -188,6 +244,7 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
             "reward_hidden",
             "reward_lr",
             "expert_episodes",
+            "disc_blocks",
             "disc_steps",
             "disc_batch",
             "disc_lr",
@@ -196,11 +253,27 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
             raise ConfigError(f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
         if config.alpha_expert <= 0:
             raise ConfigError(f"--alpha-expert must be positive, got {config.alpha_expert}")
+        final = config.expert_fraction_final
+        if final != -1.0 and not 0.0 <= final <= 1.0:
+            raise ConfigError(f"--expert-fraction-final must be in [0, 1] or -1, got {final}")
+        if (final != -1.0) != (config.expert_fraction_decay > 0):
+            raise ConfigError("--expert-fraction-final and --expert-fraction-decay go together")
+        if config.eqb_anneal < 0 or config.expert_fraction_decay < 0:
+            raise ConfigError("--eqb-anneal and --expert-fraction-decay must be >= 0")
+        if config.bootstrap == "sqil" and config.objective != "maxentirl":
+            raise ConfigError("SQIL learns no reward: leave --objective at maxentirl")
+        eqb_only = config.eqb_anneal or config.actor_alpha_expert
+        if eqb_only and config.bootstrap != "erb+eqb":
+            raise ConfigError("--eqb-anneal and --actor-alpha-expert need --bootstrap erb+eqb")
+        if config.bootstrap == "none" and (config.actor_rows != "all" or final != -1.0):
+            raise ConfigError("--actor-rows and --expert-fraction-final need expert rows (ERB)")
         if config.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
         for name, allowed in (
             ("bootstrap", BOOTSTRAPS),
+            ("actor_rows", ACTOR_ROWS),
             ("reward_net", REWARD_NETS),
+            ("disc_net", DISC_NETS),
             ("eqb_value", EQB_VALUES),
         ):
             if getattr(config, name) not in allowed:

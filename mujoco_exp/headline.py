@@ -1,12 +1,14 @@
 """``headline STUDY...``: one table over tasks, our iterations to 50/70/90% beside the paper's.
 
 A row per task and method: the iterations until the mean deterministic return over seeds
-reaches 50, 70 and 90% of the expert's (each seed's own first iteration in brackets, "> N"
-where it never does in the N iterations run), the paper's number for the same cell (its
-Tables 2-4, MaxEntIRL on the v2 tasks), the speed-up over the method without bootstrapping at
-70% (ours on the seeds both methods hold, and the paper's), the return over the last
-``FINAL_WINDOW`` iterations (the paper's tables do not say whether a method stays), and the
-expert returns (ours and the paper's).
+reaches 50, 70 and 90% of the expert's, which is, as in the paper, the demonstrations' average
+return (each seed's own first iteration in brackets, "> N" where it never does in the N
+iterations run), the paper's number for the same cell (its Tables 3, 1 and 4, MaxEntIRL on the
+v2 tasks), the speed-up over the method without bootstrapping at 70% (ours on the seeds both
+methods hold, and the paper's), the return over the last ``FINAL_WINDOW`` iterations (the
+paper's tables do not say whether a method stays), and the expert returns: our
+demonstrations' average return, our expert's in a fresh deterministic evaluation, and the
+paper's demonstrations' average return (its Table 2).
 Only runs that hold all their configured iterations are counted; the others (still running,
 or stopped by a divergence guard, which leaves ``stopped.json``) are listed under the table.
 """
@@ -33,10 +35,11 @@ from mujoco_exp.report import (
 )
 from mujoco_exp.runs import STOPPED_FILE
 from mujoco_exp.studies import metrics_rows
+from mujoco_exp.transfer import TransferResult, control_line, transfer_cell, transfer_results
 from toytree.errors import UserError
 
 # Iterations to recover 50 / 70 / 90% of the deterministic expert return, MaxEntIRL and its
-# recipes on the v2 tasks (the paper's Tables 2, 3 and 4); inf where it says "> N".
+# recipes on the v2 tasks (the paper's Tables 3, 1 and 4); inf where it says "> N".
 PAPER_ITERATIONS: dict[str, dict[str, tuple[float, float, float]]] = {
     "Hopper": {"none": (84, 126, math.inf), "erb": (41, 83, 140), "erb+eqb": (4, 7, 19)},
     "HalfCheetah": {"none": (190, 245, 331), "erb": (183, 234, 299), "erb+eqb": (80, 115, 180)},
@@ -45,9 +48,9 @@ PAPER_ITERATIONS: dict[str, dict[str, tuple[float, float, float]]] = {
 }
 # The "> N" bounds of those inf entries, as printed in the paper.
 PAPER_CENSORED = {("Hopper", "none"): 200, ("Walker2d", "none"): 438, ("Ant", "none"): 284}
-# The paper's expert returns (its demonstrations' average, v2 tasks).
+# The paper's expert returns (its demonstrations' average return, v2 tasks: Table 2).
 PAPER_EXPERT = {"Hopper": 3497.89, "HalfCheetah": 12559.94, "Walker2d": 5283.72, "Ant": 5928.87}
-METHOD_NAMES = {"none": "{o}", "erb": "{o} + ERB", "erb+eqb": "{o} + ERB + EQB"}
+METHOD_NAMES = {"none": "{o}", "erb": "{o} + ERB", "erb+eqb": "{o} + ERB + EQB", "sqil": "SQIL"}
 OBJECTIVE_NAMES = {
     "maxentirl": "MaxEntIRL",
     "fkl": "f-IRL FKL",
@@ -112,14 +115,20 @@ def speedup_cell(group: Group, groups: list[Group]) -> str:
     return f"{ours} (paper {paper_base / paper_ours:.2f}x)"
 
 
-def headline_table(groups: list[Group]) -> list[str]:
-    """Markdown lines of the headline table (see the module docstring)."""
+def headline_table(groups: list[Group], transfers: list[TransferResult] = ()) -> list[str]:
+    """Markdown lines of the headline table (see the module docstring); with ``transfers``,
+    a column of what the methods' rewards teach a fresh SAC (``mujoco_exp.transfer``)."""
     lines = [
         "| task | method | seeds | iterations run | "
         + " | ".join(f"{level:.0%} ours (per seed) | {level:.0%} paper" for level in LEVELS)
         + f" | speed-up at 70% (paper) | last {FINAL_WINDOW} iterations, % of expert"
-        " | expert, ours (paper) |",
-        "| --- " * (7 + 2 * len(LEVELS)) + "|",
+        " | expert: our demos (fresh evaluation; paper's demos) |"
+        + (
+            " reward transfer: a fresh SAC on the reward of iteration N, % of expert |"
+            if transfers
+            else ""
+        ),
+        "| --- " * (7 + 2 * len(LEVELS) + bool(transfers)) + "|",
     ]
     for g in groups:
         cells = []
@@ -127,12 +136,14 @@ def headline_table(groups: list[Group]) -> list[str]:
             cells += [level_cell(g, level), paper_text(g, paper_cell(g, k))]
         final = g.det[:, -FINAL_WINDOW:].mean(1) / g.expert
         paper_expert = PAPER_EXPERT.get(task_of(g.env))
-        expert = f"{g.expert:.0f} ({paper_expert:.0f})" if paper_expert else f"{g.expert:.0f}"
+        expert = f"{g.expert:.0f} ({g.expert_evaluated:.0f}"
+        expert += f"; {paper_expert:.0f})" if paper_expert else ")"
         lines.append(
             f"| {g.env} | {method_label(g)} | {len(g.seeds)} | {g.det.shape[1]} | "
             + " | ".join(cells)
             + f" | {speedup_cell(g, groups)} | {np.mean(final):.0%} "
             f"({', '.join(f'{v:.0%}' for v in final)}) | {expert} |"
+            + (f" {transfer_cell(g.method, g.env, transfers, g.expert)} |" if transfers else "")
         )
     return lines
 
@@ -160,7 +171,14 @@ def headline(paths: list[str]) -> str:
     finished, unfinished = split_finished(paths)
     if not finished:
         raise UserError(f"no finished IRL run under {' '.join(paths)}")
-    lines = headline_table(load_groups([str(run) for run in finished]))
+    groups = load_groups([str(run) for run in finished])
+    transfers = [r for path in paths for r in transfer_results(path)]
+    lines = headline_table(groups, transfers)
+    controls = [
+        control_line(env, transfers, g.expert) for env, g in {g.env: g for g in groups}.items()
+    ]
+    if any(controls):
+        lines += ["", *filter(None, controls)]
     if unfinished:
         lines += ["", "Not counted:", *unfinished]
     return "\n".join(lines)

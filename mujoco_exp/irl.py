@@ -4,7 +4,8 @@ One iteration:
 1. ``sac_steps`` SAC environment steps on the learned reward; every SAC batch is an ERB batch
    (``toytree.recipes.erb_batch``: expert fraction 0 for ``none``) whose rewards, expert rows
    included, are relabelled with the current r(s); with ``erb+eqb`` the expert rows that have
-   a next expert action use EQB's target (Eq. 4-7) at entropy weight alpha_E;
+   a next expert action use EQB's target (Eq. 4-7) at entropy weight alpha_E; ``sqil`` pays
+   1 on expert rows and 0 on learner rows instead of r(s), and never updates r(s);
 2. ``learner_episodes`` fresh stochastic trajectories of exactly ``horizon`` states;
 3. one full-batch step on r(s): MaxEntIRL's loss, or f-IRL's after fitting the discriminator;
 4. evaluation on the true reward, one metrics.csv row, one checkpoint.
@@ -13,6 +14,7 @@ SAC, its replay buffer, r(s) and the discriminator persist across iterations.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -26,11 +28,12 @@ from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import MINARI_PREFIX, load_demos
 from mujoco_exp.envs import STREAM_LEARNER, episode_seed, evaluate, fixed_horizon_states
 from mujoco_exp.expert import save_actor
+from mujoco_exp.integrity import content_hash
 from mujoco_exp.learner import Learner
 from mujoco_exp.nets import LOG_STD_MIN, RewardNet
 from mujoco_exp.objectives import (
-    Discriminator,
     f_divergence_loss,
+    make_discriminator,
     maxentirl_loss,
     train_discriminator,
 )
@@ -38,7 +41,7 @@ from mujoco_exp.runs import Diverged, RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import ROW_STATS, UpdateInfo
 from mujoco_exp.snapshots import is_snapshot_iteration, save_snapshot
 from toytree.errors import UserError
-from toytree.recipes import erb_batch
+from toytree.recipes import erb_batch, first_rows, linear_schedule, sqil_reward
 
 STREAM_IRL = 7
 
@@ -151,31 +154,60 @@ class IRLRun:
         )
         self.disc = self.disc_optimizer = None
         if config.objective != "maxentirl":
-            self.disc = Discriminator(obs_dim).to(device)
+            self.disc = make_discriminator(config.disc_net, obs_dim, config.disc_blocks)
+            self.disc = self.disc.to(device)
             self.disc_optimizer = torch.optim.Adam(
                 self.disc.parameters(), lr=config.disc_lr, weight_decay=1e-4
             )
         self.rng = np.random.default_rng([config.seed, STREAM_IRL])
-        self.fraction = 0.0 if config.bootstrap == "none" else config.expert_fraction
         self.iteration = 0
 
+    @property
+    def fraction(self) -> float:
+        """The expert fraction of this iteration's ERB batches (its schedule, if it decays)."""
+        config = self.config
+        if config.bootstrap == "none":
+            return 0.0
+        if config.expert_fraction_decay == 0:
+            return config.expert_fraction
+        return linear_schedule(
+            config.expert_fraction,
+            config.expert_fraction_final,
+            self.iteration,
+            config.expert_fraction_decay,
+        )
+
     def sac_batch(self) -> dict[str, torch.Tensor]:
-        """An ERB batch (Algorithm 1: B_P = B_E u B_P) with every reward relabelled by r(s)."""
-        learner = self.learner
+        """An ERB batch (Algorithm 1: B_E u B_P, expert rows first) with every reward relabelled
+        by r(s), or by SQIL's 1 and 0; the EQB rows flagged, and the actor variants' fields."""
+        learner, config = self.learner, self.config
         rows = erb_batch(
             self.expert,
             learner.buffer.data,
-            self.config.batch_size,
+            config.batch_size,
             self.fraction,
             learner.rng,
             learner_size=learner.buffer.size,
         )
         batch = learner.to_torch(rows)
+        is_expert = batch["is_expert"]
         with torch.no_grad():
-            batch["rew"] = self.reward(batch["obs"])
+            if config.bootstrap == "sqil":
+                batch["rew"] = sqil_reward(is_expert)
+            else:
+                batch["rew"] = self.reward(batch["obs"])
         has_next_action = batch.pop("has_next_action")
-        if self.config.bootstrap == "erb+eqb" and not self.config.eqb_without_next_action:
-            batch["use_eqb"] = batch["is_expert"] & has_next_action
+        if config.bootstrap == "erb+eqb" and not config.eqb_without_next_action:
+            use_eqb = is_expert & has_next_action
+            if config.eqb_anneal:
+                share = linear_schedule(1.0, 0.0, self.iteration, config.eqb_anneal)
+                use_eqb = first_rows(use_eqb, share)
+            batch["use_eqb"] = use_eqb
+        if config.actor_rows == "learner":
+            batch["actor_rows"] = ~is_expert
+        if config.actor_alpha_expert:
+            alpha = learner.sac.log_alpha.detach().exp()
+            batch["actor_alpha"] = torch.where(is_expert, config.alpha_expert, alpha)
         return batch
 
     def iterate(self) -> dict[str, float]:
@@ -244,7 +276,7 @@ class IRLRun:
         return row
 
     def update_reward(self, learner_trajs: torch.Tensor) -> tuple[float, float, dict[str, float]]:
-        """One full-batch gradient step on r(s) (none with ``freeze_reward``); returns the
+        """One full-batch gradient step on r(s) (none with ``freeze_reward`` or SQIL); returns the
         reward loss, the discriminator loss and r's means on expert and learner states (before
         the step)."""
         config = self.config
@@ -275,16 +307,19 @@ class IRLRun:
                 logits = self.disc(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
             rewards = self.reward(states.reshape(-1, obs_dim)).reshape(len(states), horizon)
             loss = f_divergence_loss(config.objective, logits, rewards)
-        if not config.freeze_reward:
+        if not config.freeze_reward and config.bootstrap != "sqil":
             self.reward_optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.reward_optimizer.step()
         return float(loss.detach()), disc_loss, means
 
     def save_reward_snapshot(self, run_path: Path) -> None:
-        """r(s) as it is now, after ``self.iteration`` reward updates, if the schedule says so."""
+        """r(s) as it is now, after ``self.iteration`` reward updates, if the schedule says so
+        (never for SQIL, whose r(s) is never used)."""
         config = self.config
-        if is_snapshot_iteration(self.iteration, config.reward_snapshot_every, config.iterations):
+        if config.bootstrap != "sqil" and is_snapshot_iteration(
+            self.iteration, config.reward_snapshot_every, config.iterations
+        ):
             meta = {
                 "env": config.env,
                 "obs_dim": self.learner.obs_dim,
@@ -294,6 +329,7 @@ class IRLRun:
                 "objective": config.objective,
                 "bootstrap": config.bootstrap,
                 "seed": config.seed,
+                "config": {"kind": "irl", **dataclasses.asdict(config)},
             }
             save_snapshot(run_path, self.reward, meta, self.iteration)
 
@@ -320,19 +356,39 @@ class IRLRun:
 
 
 def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
-    """Run (or resume) an IRL run folder until ``config.iterations`` iterations are done."""
+    """Run (or resume) an IRL run folder until ``config.iterations`` iterations are done.
+
+    The folder's identity holds the content hash of the demos the run trains on (its first
+    ``expert_episodes`` episodes), so demos re-recorded at the same path are refused on resume;
+    the folder is locked against a second writer while the run goes on."""
     torch.set_num_threads(1)
     irl = IRLRun(config)  # checks env and demos before the run folder is touched
+    demos = load_demos(config.demos, config.env, config.expert_episodes)
     # The snapshot schedule changes no result: runs made before it existed resume under it.
-    run = RunDir(config.out, config, kind="irl", mutable=("iterations", "reward_snapshot_every"))
+    run = RunDir(
+        config.out,
+        config,
+        kind="irl",
+        mutable=("iterations", "reward_snapshot_every"),
+        inputs={"demos_sha256": content_hash(demos)},
+    )
+    try:
+        _run_in(run, irl, progress)
+    finally:
+        run.release()
+    return run
+
+
+def _run_in(run: RunDir, irl: IRLRun, progress: bool) -> None:
+    config = irl.config
     done = len(run.rows())
     if run.finished_without_checkpoint(
         f"{done} iterations" if done else None, finished=done >= config.iterations
     ):
-        return run
-    state = run.load()  # a corrupt checkpoint stops here, before anything is written
+        return
+    # A corrupt or foreign checkpoint stops here, before anything is written.
+    state = run.load("irl", irl.load_state_dict)
     if state is not None:
-        irl.load_state_dict(state["irl"])
         save_actor(run, irl.learner)  # the actor of the checkpoint's last row, as it was
     else:
         irl.save_reward_snapshot(run.path)  # the initialisation
@@ -357,8 +413,8 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
             except Diverged as e:
                 run.mark_stopped(len(run.rows()), str(e))
                 raise
+            run.append_row(row)  # first: a header it cannot follow leaves nothing written
             irl.save_reward_snapshot(run.path)
-            run.append_row(row)
             # The evaluated actor, in train-expert's format, so that posture and demos read an
             # IRL run's policy without its (large, uncommitted) checkpoint.
             save_actor(run, irl.learner)
@@ -368,4 +424,3 @@ def run_irl(config: IRLConfig, progress: bool = True) -> RunDir:
             bar.set_postfix(
                 det=round(row["det_return_mean"]), stoch=round(row["stoch_return_mean"])
             )
-    return run

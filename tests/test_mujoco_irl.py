@@ -383,3 +383,74 @@ def test_reward_snapshots_follow_their_schedule_and_reload_exactly(demos, tmp_pa
     (tmp_path / "bad.pt").write_bytes(b"not a snapshot")
     with pytest.raises(UserError, match="is corrupt"):
         load_snapshot(tmp_path / "bad.pt")
+
+
+def test_sqil_pays_one_on_expert_rows_and_never_learns_a_reward(demos, tmp_path):
+    config = tiny(demos, tmp_path / "s", bootstrap="sqil", iterations=2, batch_size=20)
+    irl = IRLRun(config)
+    irl.learner.run(config.random_steps, irl.sac_batch)  # fill the buffer (no updates yet)
+    batch = irl.sac_batch()
+    assert batch["rew"].tolist() == [1.0] * 10 + [0.0] * 10
+    assert "use_eqb" not in batch
+    run = run_irl(config, progress=False)
+    first, second = rows(run.path)
+    assert first["reward_expert_mean"] == second["reward_expert_mean"]
+    assert not (run.path / "reward").exists()  # no snapshots of a reward that is never used
+    with pytest.raises(ValueError, match="SQIL learns no reward"):
+        tiny(demos, tmp_path / "x", bootstrap="sqil", objective="js")
+
+
+def test_second_round_variants_set_their_batch_fields(demos, tmp_path):
+    config = tiny(
+        demos,
+        tmp_path / "v",
+        bootstrap="erb+eqb",
+        batch_size=20,
+        eqb_anneal=4,
+        actor_rows="learner",
+        actor_alpha_expert=True,
+        expert_fraction=0.5,
+        expert_fraction_final=0.1,
+        expert_fraction_decay=4,
+    )
+    irl = IRLRun(config)
+    irl.learner.run(config.random_steps, irl.sac_batch)
+    irl.expert["has_next_action"] = np.ones_like(irl.expert["has_next_action"])  # no episode ends
+    irl.iteration = 2  # half-way through both schedules
+    batch = irl.sac_batch()
+    n_expert = int(batch["is_expert"].sum())
+    assert n_expert == 6  # 0.5 -> 0.1 over 4 iterations: 0.3 after 2, of 20 rows
+    assert int(batch["use_eqb"].sum()) == 3  # half of the 6 expert rows keep V_EQB
+    assert batch["actor_rows"].tolist() == [False] * 6 + [True] * 14
+    assert batch["actor_alpha"].tolist() == pytest.approx([1.0] * 6 + [0.2] * 14)
+    irl.iteration = 4  # the schedules' ends: no EQB rows, the final fraction
+    batch = irl.sac_batch()
+    assert (int(batch["is_expert"].sum()), int(batch["use_eqb"].sum())) == (2, 0)
+    run_irl(dataclasses.replace(config, iterations=1), progress=False)  # trains end to end
+    with pytest.raises(ValueError, match="need --bootstrap erb\\+eqb"):
+        tiny(demos, tmp_path / "x", bootstrap="erb", eqb_anneal=3)
+    with pytest.raises(ValueError, match="go together"):
+        tiny(demos, tmp_path / "x", bootstrap="erb", expert_fraction_final=0.1)
+
+
+def test_actor_variants_with_neutral_values_change_nothing(demos, tmp_path):
+    """An actor mask that keeps every row and a per-row alpha equal to SAC's give SAC's update
+    bit for bit: the variants' plumbing adds nothing of its own."""
+    import copy
+
+    config = tiny(demos, tmp_path / "n", bootstrap="erb", batch_size=20)
+    irl = IRLRun(config)
+    irl.learner.run(config.random_steps, irl.sac_batch)
+    batch = irl.sac_batch()
+    neutral = {
+        **batch,
+        "actor_rows": torch.ones(20, dtype=torch.bool),
+        "actor_alpha": irl.learner.sac.log_alpha.detach().exp().expand(20),
+    }
+    a, b = irl.learner.sac, copy.deepcopy(irl.learner.sac)
+    torch.manual_seed(5)
+    a.update(batch)
+    torch.manual_seed(5)
+    b.update(neutral)
+    for p, q in zip(a.actor.parameters(), b.actor.parameters(), strict=True):
+        assert torch.equal(p, q)

@@ -58,6 +58,8 @@ def test_transfer_trains_on_the_snapshot_and_evaluates_the_true_reward(snapshot,
     assert results[1].final == float(a[-1]["det_return_mean"])
     table = transfer_table(results, expert_return=1000.0)
     assert table[2].startswith("| true reward | 0 | 200 |")
+    assert results[1].method == "maxentirl/erb+eqb"
+    assert (results[1].source_seed, results[1].source_iteration) == (0, 2)
 
 
 def test_a_finished_transfer_committed_without_checkpoint_is_kept(snapshot, tmp_path):
@@ -103,3 +105,40 @@ def test_transfer_refuses_another_snapshot_env_or_a_corrupt_file(snapshot, tmp_p
     assert out.stderr.strip().splitlines() == [
         f"mujoco_exp: error: reward snapshot {tmp_path / 'missing.pt'} does not exist"
     ]
+
+
+def test_report_prints_the_transfer_table(snapshot, tmp_path):
+    run_transfer(small(tmp_path / "runs" / "learned" / "seed0", reward=str(snapshot)))
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mujoco_exp",
+            "report",
+            str(tmp_path / "runs"),
+            "--out",
+            str(tmp_path / "report"),
+            "--expert-return",
+            "500",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "| maxentirl/erb+eqb s0 @ 2 | 0 | 200 |" in out.stdout
+    assert (tmp_path / "report" / "transfer.md").read_text().strip() == out.stdout.strip()
+
+
+def test_headline_gains_a_transfer_column_and_the_control(snapshot, tmp_path):
+    from mujoco_exp.demos import expert_return
+    from mujoco_exp.headline import headline
+
+    run_transfer(small(tmp_path / "learned" / "seed0", reward=str(snapshot)))
+    run_transfer(small(tmp_path / "true" / "seed0"))
+    irl_root = snapshot.parent.parent
+    text = headline([str(irl_root), str(tmp_path)])
+    row = next(line for line in text.splitlines() if "MaxEntIRL + ERB + EQB" in line)
+    (result,) = [r for r in transfer_results(tmp_path) if r.method]
+    expert = expert_return(irl_root / "demos.json")  # the level of every share
+    assert row.endswith(f" @2: {result.final / expert:.0%} (s0 {result.final / expert:.0%}) |")
+    assert "transfer control (a fresh SAC on the true reward, 200 steps)" in text
