@@ -127,13 +127,16 @@ def correlations(net: torch.nn.Module, states: dict[str, np.ndarray]) -> dict[st
 def quality_table(roots: list[str], states_path: str) -> list[str]:
     """Markdown rows: every snapshot under ``roots`` with its correlations."""
     states = load_state_set(states_path)
-    snapshots = sorted(p for root in roots for p in Path(root).rglob(f"{SNAPSHOT_DIR}/iter*.pt"))
+    snapshots = sorted(
+        (Path(root), p) for root in roots for p in Path(root).rglob(f"{SNAPSHOT_DIR}/iter*.pt")
+    )
     if not snapshots:
         raise UserError(f"no reward snapshots ({SNAPSHOT_DIR}/iter*.pt) under {', '.join(roots)}")
     head = " | ".join(f"{s} (Pearson / Spearman)" for s in (*SOURCES, "all"))
     lines = [f"| snapshot | iteration | {head} |", "| --- | --- |" + " --- |" * 4]
-    for path in snapshots:
+    for root, path in snapshots:
         net, meta = load_snapshot(path)
         cells = " | ".join(f"{p:+.2f} / {s:+.2f}" for p, s in correlations(net, states).values())
-        lines.append(f"| {path.parent.parent} | {meta['iteration']} | {cells} |")
+        run = path.parent.parent.relative_to(root)
+        lines.append(f"| {root.name}/{run} | {meta['iteration']} | {cells} |")
     return lines
