@@ -3,7 +3,7 @@
 The grid becomes a list of ``IRLConfig`` tasks; a *backend* runs them. ``local`` runs them in
 separate processes on this machine, one torch thread each, at most ``jobs`` at a time (default:
 the core count). ``ray`` runs each as a one-CPU Ray task: on an existing cluster with
-``--address auto`` (or ``ray://HOST:10001``), else on a local Ray started with this machine's
+``--address auto`` (or the head's ``HOST:PORT``), else on a local Ray started with this machine's
 cores; run folders are written by the workers, so on a cluster ``--out`` must be a path every
 node sees (a shared filesystem). A backend is any class taking ``address`` with
 ``run(tasks, jobs) -> list[str]``, registered in ``BACKENDS``; runs never depend on which
@@ -13,6 +13,7 @@ backend ran them.
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import os
 import socket
 import sys
@@ -64,19 +65,49 @@ class LocalBackend:
         return errors
 
 
+# An HTTP/2 client's first bytes: the connection preface, then an empty SETTINGS frame.
+# Ray's GCS speaks gRPC, so over HTTP/2 it answers with a SETTINGS frame of its own (frame type
+# 4 in the fourth byte of the 9-byte frame header); a service of another kind does not.
+HTTP2_HELLO = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
+SETTINGS_FRAME = 4
+
+
 def check_ray_address(address: str, timeout: float = 3.0) -> None:
-    """Refuse a cluster address nothing answers at, within ``timeout`` seconds: ``ray.init``
-    would otherwise retry for minutes. ``auto`` is resolved by Ray itself."""
+    """Refuse, within 2 ``timeout`` seconds, a cluster address that does not answer as Ray:
+    nothing listening, or a service that does not speak gRPC (``ray.init`` would retry for
+    minutes, or hang, deaf to SIGTERM). ``ray://`` needs Ray Client (``ray[client]``, grpcio),
+    which environment.txt does not install, and is refused unless grpcio is present. ``auto``
+    is resolved by Ray itself."""
     if address in ("", "auto", "local"):
         return
+    if address.startswith("ray://") and importlib.util.find_spec("grpc") is None:
+        raise UserError(
+            f"--address {address}: ray:// needs Ray Client (pip install 'ray[client]'), "
+            "which environment.txt does not install; give the head's HOST:PORT (its GCS port, "
+            "6379 unless set) or auto"
+        )
     host, sep, port = address.removeprefix("ray://").rpartition(":")
     if not sep or not host or not port.isdigit():
-        raise UserError(f"--address {address!r}: use auto, HOST:PORT or ray://HOST:PORT")
+        raise UserError(f"--address {address!r}: use auto or HOST:PORT")
     try:
-        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout) as sock:
+            if address.startswith("ray://"):
+                return  # Ray Client's own server: checked by ray.init
+            sock.sendall(HTTP2_HELLO)
+            answer = b""
+            while len(answer) < 9:
+                chunk = sock.recv(9 - len(answer))
+                if not chunk:
+                    break
+                answer += chunk
     except OSError as e:
         reason = "no answer" if isinstance(e, TimeoutError) else e.strerror or str(e)
         raise UserError(f"no Ray cluster answers at {address} ({reason})") from None
+    if len(answer) < 9 or answer[3] != SETTINGS_FRAME:
+        raise UserError(
+            f"the service at {address} does not answer as Ray (no gRPC handshake); "
+            "give the head's HOST:PORT (its GCS port, 6379 unless set) or auto"
+        )
 
 
 class RayBackend:
@@ -142,7 +173,8 @@ def make_tasks(
     demos: str,
     out: str,
 ) -> list[IRLConfig]:
-    """One config per env x method x seed; ``demos`` may contain ``{env}``."""
+    """One config per env x method x seed; ``demos`` may contain ``{env}``. A grid that names
+    a run twice (``--seeds 0,0``) is refused: two processes would write one folder."""
     tasks = []
     for env in envs:
         for objective, bootstrap in methods:
@@ -158,8 +190,22 @@ def make_tasks(
                     out=str(folder),
                 )
                 validate(task)
+                if any(t.out == task.out for t in tasks):
+                    raise UserError(
+                        f"the sweep names the run {folder} twice (env {env}, method "
+                        f"{objective}:{bootstrap}, seed {seed}); list each once"
+                    )
                 tasks.append(task)
     return tasks
+
+
+def check_demos_fit(tasks: list[IRLConfig]) -> None:
+    """Load every task's demos against its env once, before any run starts: a file that does
+    not fit the second env is refused now, not after the first env's runs have trained."""
+    from mujoco_exp.demos import load_demos
+
+    for key in sorted({(t.demos, t.env, t.expert_episodes) for t in tasks}):
+        load_demos(*key)
 
 
 def sweep(
@@ -168,4 +214,6 @@ def sweep(
     """Run every task with the named backend; returns the failed tasks' one-line errors."""
     if backend not in BACKENDS:
         raise UserError(f"unknown backend {backend!r}; choose from {sorted(BACKENDS)}")
-    return BACKENDS[backend](address).run(tasks, jobs or os.cpu_count() or 1)
+    runner = BACKENDS[backend](address)  # an address that is not Ray's is refused first
+    check_demos_fit(tasks)
+    return runner.run(tasks, jobs or os.cpu_count() or 1)

@@ -8,15 +8,13 @@ import json
 import math
 import os
 import shutil
-import subprocess
-import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pytest
-from tiny_runs import ENV, TINY
+from tiny_runs import ENV, TINY, assert_one_error_line, run, snapshot
 
 from mujoco_exp.cli import main
 from mujoco_exp.config import IRLConfig
@@ -26,7 +24,6 @@ from mujoco_exp.sweep import check_ray_address
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError
 
-ROOT = Path(__file__).resolve().parents[1]
 # Replaces the per-row diagnostics' mean Q by 1e12: a critic diverging without a NaN.
 DIVERGING = (
     "import sys, mujoco_exp.irl as irl; means = irl.row_means; "
@@ -70,10 +67,6 @@ def unwritable(folder: Path) -> Path:
     path.mkdir(exist_ok=True)
     path.chmod(0o555)
     return path
-
-
-def snapshot(run: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(run.iterdir()) if p.is_file()}
 
 
 def cases(folder: Path) -> list[tuple[list[str], str]]:
@@ -169,25 +162,6 @@ def cases(folder: Path) -> list[tuple[list[str], str]]:
     ]
 
 
-def run(argv: list[str], *prefix: str) -> tuple[subprocess.CompletedProcess, float]:
-    start = time.time()
-    done = subprocess.run(
-        [sys.executable, *(prefix or ("-m", "mujoco_exp")), *argv],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=180,
-    )
-    return done, time.time() - start
-
-
-def assert_one_error_line(done: subprocess.CompletedProcess, needle: str) -> None:
-    assert done.returncode == 2, (done.returncode, done.stderr)
-    assert "Traceback" not in done.stderr, done.stderr
-    last = done.stderr.strip().splitlines()[-1]
-    assert last.startswith("mujoco_exp: error: ") and needle in last, done.stderr
-
-
 def test_bad_input_is_one_line_and_exit_code_2(folder):
     before = snapshot(folder / "run")
     todo = cases(folder)
@@ -252,9 +226,9 @@ def test_python_api_raises_the_same_errors(folder):
         ToyConfig(shaky=1.5)
     with pytest.raises(UserError, match="obs row 3 holds NaN"):
         load_demos(str(bad_demos(folder, "nan-api", nan_obs)), ENV, 1)
-    with pytest.raises(UserError, match="use auto, HOST:PORT"):
+    with pytest.raises(UserError, match="use auto or HOST:PORT"):
         check_ray_address("no-port")
     start = time.time()
     with pytest.raises(UserError, match="no Ray cluster answers"):
-        check_ray_address("ray://127.0.0.1:1")
+        check_ray_address("127.0.0.1:1")
     assert time.time() - start < 5

@@ -12,6 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import InvalidAction, ResetNeeded
 
 from toytree.tree import TreeMDP
 
@@ -53,6 +54,7 @@ class TreeEnv(gym.Env):
         else:
             self.observation_space = spaces.MultiDiscrete([b + 1] * depth)
         self.action_space = spaces.Discrete(self.tree.n_actions)
+        self._reset_done = False
 
     def observe(self, node: int) -> Any:
         """The observation of ``node``: its id, or the path of actions that leads to it."""
@@ -71,8 +73,17 @@ class TreeEnv(gym.Env):
         super().reset(seed=seed)
         self.tree._rng = self.np_random  # one generator: gymnasium's seeding rules hold
         node, info = self.tree.reset()
+        self._reset_done = True
         return self.observe(node), info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        node, reward, terminated, truncated, info = self.tree.step(int(np.asarray(action)))
+        """One step; refuses, as gymnasium's own envs do, a step before ``reset``
+        (``gymnasium.error.ResetNeeded``) and an action outside ``action_space``
+        (``gymnasium.error.InvalidAction``: 1.7 or True is no action, where ``int`` would
+        quietly make them 1)."""
+        if not self._reset_done:
+            raise ResetNeeded("call reset() before step()")
+        if isinstance(action, bool | np.bool_) or not self.action_space.contains(action):
+            raise InvalidAction(f"action {action!r} is not in {self.action_space}")
+        node, reward, terminated, truncated, info = self.tree.step(int(action))
         return self.observe(node), reward, terminated, truncated, info
