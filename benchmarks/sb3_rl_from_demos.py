@@ -4,8 +4,9 @@ Both learn InvertedDoublePendulum-v5 (by default) on its true reward with SB3's 
 settings; ``erb+eqb`` also puts the shipped expert demos in every batch (ERB, expert fraction
 0.5) and gives their rows EQB's target. Every ``--eval-every`` environment steps the policy is
 evaluated (deterministic, ``--eval-episodes`` seeded episodes); the score is the first step at
-which the mean reaches ``--level`` (0.9) times the expert's deterministic return
-(``expert_det_return_mean`` in the demos' .json). A run stops there unless ``--full-curves``.
+which the mean reaches ``--level`` (0.9) times the expert's return: the demonstrations' average
+return (``demo_return_mean`` in the demos' .json), as in the paper (its Table 2). A run stops
+there unless ``--full-curves``.
 
     python benchmarks/sb3_rl_from_demos.py --seeds 3 --steps 100000 --out results/mujoco/sb3-rlfd
 
@@ -157,7 +158,7 @@ def main() -> None:
         parser.error(f"--methods: choose from {METHODS}")
     expert = expert_return(args.demos)
     if expert is None:
-        parser.error(f"no expert_det_return_mean in {Path(args.demos).with_suffix('.json')}")
+        parser.error(f"no demo_return_mean in {Path(args.demos).with_suffix('.json')}")
     level = args.level * expert
     torch.set_num_threads(1)  # one core per benchmark process, as every run in this project
 

@@ -233,12 +233,19 @@ def check_demos(
             )
 
 
-def expert_return(path: str | Path) -> float | None:
-    """The deterministic expert return in a demo file's metadata (``NAME.json`` beside
-    ``NAME.npz``; either path may be given). None when absent."""
+# The two expert returns in a demo file's metadata: the demonstrations' own average return,
+# which the paper's levels are shares of (its "Average Demonstration Performance", Table 2),
+# and a separate evaluation of the expert's deterministic policy on fresh episodes.
+DEMO_RETURN = "demo_return_mean"
+EVALUATED_RETURN = "expert_det_return_mean"
+
+
+def expert_return(path: str | Path, key: str = DEMO_RETURN) -> float | None:
+    """The expert return ``key`` (``DEMO_RETURN`` or ``EVALUATED_RETURN``) in a demo file's
+    metadata (``NAME.json`` beside ``NAME.npz``; either path may be given). None when absent."""
     meta = Path(path).with_suffix(".json")
     try:
-        return float(json.loads(meta.read_text())["expert_det_return_mean"])
+        return float(json.loads(meta.read_text())[key])
     except (OSError, ValueError, KeyError):
         return None
 

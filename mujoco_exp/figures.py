@@ -78,7 +78,8 @@ def save_figure(fig: Figure, path: Path) -> Path:
 
 def plot(groups: list[Group], out: Path) -> list[Path]:
     """One figure per env: deterministic and stochastic return per iteration, each method's mean
-    and one standard deviation over its seeds, against the expert's deterministic return."""
+    and one standard deviation over its seeds, against the expert level: the demonstrations'
+    average return (the paper's Table 2)."""
     from matplotlib.figure import Figure
 
     written = []
@@ -94,7 +95,7 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
                 ax.plot(x, mean, label=f"{g.method} ({n} seed{'s' if n > 1 else ''})")
                 ax.fill_between(x, mean - std, mean + std, alpha=0.2)
             expert = next(g.expert for g in groups if g.env == env)
-            ax.axhline(expert, color="k", ls="--", lw=1, label="expert (deterministic)")
+            ax.axhline(expert, color="k", ls="--", lw=1, label="expert (demonstrations' return)")
             ax.set_title(f"{env}: {'deterministic' if kind == 'det' else 'stochastic'} return")
             ax.set_xlabel("iteration (5000 SAC env steps each)")
             ax.xaxis.get_major_locator().set_params(integer=True)

@@ -39,8 +39,32 @@ def f_divergence_loss(objective: str, logits: torch.Tensor, rewards: torch.Tenso
 
 
 class Discriminator(nn.Module):
-    """Residual MLP classifying expert (label 1) vs learner (label 0) states; its logit
-    estimates log rho_E(s) / rho_theta(s) (f-IRL: width 128, 3 blocks, 6 for Ant)."""
+    """f-IRL's discriminator (``ResNetAIRLDisc`` in firl/models/discrim.py, with the ``disc:``
+    block of its MuJoCo configs), classifying expert (label 1) vs learner (label 0) states; its
+    logit estimates log rho_E(s) / rho_theta(s). A first Linear(obs, width) with no activation,
+    ``blocks`` residual blocks x = x + tanh(Linear(width, width)) (f-IRL's num_layer_blocks - 1:
+    2, Ant 5), no batch norm, then Linear(width, 1), the logit clamped to [-clamp, clamp]."""
+
+    def __init__(self, obs_dim: int, width: int = 128, blocks: int = 2, clamp: float = 10.0):
+        super().__init__()
+        self.inp = nn.Linear(obs_dim, width)
+        self.blocks = nn.ModuleList(
+            nn.Sequential(nn.Linear(width, width), nn.Tanh()) for _ in range(blocks)
+        )
+        self.out = nn.Linear(width, 1)
+        self.clamp = clamp
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        h = self.inp(obs)
+        for block in self.blocks:
+            h = h + block(h)
+        return self.out(h).squeeze(-1).clamp(-self.clamp, self.clamp)
+
+
+class ReluDiscriminator(nn.Module):
+    """The discriminator of the f-IRL runs made before f-IRL's own (``--disc-net relu``, what
+    a config.json without ``disc_net`` used): Linear(obs, width), ``blocks`` residual blocks
+    x = x + Linear(ReLU(Linear(ReLU(x)))), then Linear(ReLU(x), 1), with no clamp."""
 
     def __init__(self, obs_dim: int, width: int = 128, blocks: int = 3):
         super().__init__()
@@ -58,11 +82,21 @@ class Discriminator(nn.Module):
         return self.out(h).squeeze(-1)
 
 
+def make_discriminator(name: str, obs_dim: int, blocks: int) -> nn.Module:
+    """The discriminator ``--disc-net`` names (``mujoco_exp.config.DISC_NETS``): ``firl``
+    with ``blocks`` residual blocks, or ``relu`` (its three blocks)."""
+    if name == "firl":
+        return Discriminator(obs_dim, blocks=blocks)
+    if name == "relu":
+        return ReluDiscriminator(obs_dim)
+    raise ValueError(f"unknown discriminator {name!r}")
+
+
 @contextmanager
 def flushed_denormals() -> Iterator[None]:
     """Flush denormal floats to zero inside the block (off again after it, torch's default).
 
-    A trained discriminator's tanh units saturate and its gradients underflow to denormals,
+    A trained discriminator's gradients underflow to denormals (measured on the ``relu`` one),
     which CPUs compute many times slower: its 1200 steps took 2.6x as long as a fresh one's
     (44.8 s against 17.1 s with flushing, same trained weights, one CPU core). It changes the
     arithmetic only where values fall below 1e-38, float32's normal range, though a run with it
@@ -75,7 +109,7 @@ def flushed_denormals() -> Iterator[None]:
 
 
 def train_discriminator(
-    disc: Discriminator,
+    disc: nn.Module,
     optimizer: torch.optim.Optimizer,
     expert_states: torch.Tensor,
     learner_states: torch.Tensor,

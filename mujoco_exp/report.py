@@ -1,12 +1,14 @@
-"""``report RUN_DIR...``: curves and the paper's iterations-to-X% tables (Tables 2-4).
+"""``report RUN_DIR...``: curves and the iterations to 50, 70 and 90% (the paper's Tables 3, 1, 4).
 
 Runs are grouped by env and method (objective, bootstrap and, for ERB, the expert fraction).
-For a group, the iterations to reach a level L (50, 70, 90% of the deterministic expert
-return) is the first iteration at which the *mean over seeds* of the deterministic return
-reaches L (the paper's curves are seed means; ``toytree.levels.first_at_or_above``, NaN for
-never); a group that never reaches L is shown as "> its last iteration". Its spread: each
-seed's own first iteration at L, and, with at least ``MIN_SEEDS_FOR_CI`` seeds, a 95%
-bootstrap interval over resampled seeds.
+The expert level is the demonstrations' average return, as in the paper, whose levels are
+shares of its "Average Demonstration Performance" (Table 2); the expert's return in a fresh
+deterministic evaluation is shown beside it. For a group, the iterations to reach a level L
+(50, 70, 90% of that return) is the first iteration at which the *mean over seeds* of the
+deterministic return reaches L (the paper's curves are seed means;
+``toytree.levels.first_at_or_above``, NaN for never); a group that never reaches L is shown
+as "> its last iteration". Its spread: each seed's own first iteration at L, and, with at
+least ``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
 """
 
 from __future__ import annotations
@@ -18,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mujoco_exp.demos import expert_return
+from mujoco_exp.demos import EVALUATED_RETURN, expert_return
 from mujoco_exp.figures import plot, plot_diagnostics
 from mujoco_exp.runs import STOPPED_FILE
-from toytree import stats
+from toytree import paper, stats
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above
 
@@ -40,10 +42,11 @@ class Group:
     seeds: list[int]
     det: np.ndarray  # (seeds, iterations), cut to the shortest run
     stoch: np.ndarray
-    expert: float
+    expert: float  # the demonstrations' average return: the level that shares are shares of
     metrics: dict[str, np.ndarray]  # every other numeric metrics.csv column; NaN where absent
     setting: tuple[str, ...] = ()  # ``setting_tags`` of its runs
     left_out: tuple[str, ...] = ()  # its runs still going, left out beside finished ones
+    expert_evaluated: float = float("nan")  # the expert's fresh deterministic evaluation
 
 
 def find_runs(paths: list[str]) -> list[Path]:
@@ -64,8 +67,9 @@ def find_runs(paths: list[str]) -> list[Path]:
 
 def setting_tags(config: dict) -> list[str]:
     """The options of a run that change its inner loop whatever the bootstrap (a frozen reward,
-    SAC's automatic temperature, the reward net): a method is compared with a baseline of the
-    same setting. A config without ``reward_net`` predates that option and used ``mlp``."""
+    SAC's automatic temperature, the reward net, f-IRL's discriminator): a method is compared
+    with a baseline of the same setting. A config without ``reward_net`` predates that option
+    and used ``mlp``; an f-IRL config without ``disc_net`` used ``relu``."""
     tags = []
     if config.get("freeze_reward"):
         tags.append("frozen r")
@@ -73,6 +77,8 @@ def setting_tags(config: dict) -> list[str]:
         tags.append("auto alpha")
     if config.get("reward_net", "mlp") != "firl":
         tags.append(f"r(s) {config.get('reward_net', 'mlp')}")
+    if config["objective"] != "maxentirl" and config.get("disc_net", "relu") != "firl":
+        tags.append(f"disc {config.get('disc_net', 'relu')}")
     return tags
 
 
@@ -135,13 +141,16 @@ def load_groups(
     ):
         # Runs carry a copy of their demos' metadata; older ones only the demos path.
         first_run, first_config = members[0][3], members[0][1]
+        metadata = (first_run / "demos.json", first_config["demos"])
         expert = expert_override
         if expert is None:
-            expert = expert_return(first_run / "demos.json")
+            expert = next((v for v in map(expert_return, metadata) if v is not None), None)
         if expert is None:
-            expert = expert_return(first_config["demos"])
-        if expert is None:
-            raise UserError(f"no expert return for {env}: pass --expert-return")
+            raise UserError(f"no demonstrations' return for {env}: pass --expert-return")
+        evaluated = next(
+            (v for m in metadata if (v := expert_return(m, EVALUATED_RETURN)) is not None),
+            float("nan"),
+        )
         going = [still_going(run, config, len(rows)) for _, config, rows, run in members]
         left_out = ()
         if not all(going):
@@ -171,6 +180,7 @@ def load_groups(
                 curves,
                 tuple(setting_tags(first_config)),
                 left_out,
+                evaluated,
             )
         )
     return groups
@@ -256,7 +266,8 @@ def paired_speedup(g: Group, base: Group, level: float) -> str:
 def table(groups: list[Group], level: float) -> list[str]:
     """Markdown table rows for one level: iterations, spread and speed-up over ``none``."""
     lines = [
-        f"### Iterations to {level:.0%} of the deterministic expert return",
+        f"### Iterations to {level:.0%} of the demonstrations' return "
+        f"(the paper's Table {paper.level_table(level)})",
         "",
         "| env | method | seeds | iterations | per seed | 95% CI | speed-up vs none |",
         "| --- | --- | --- | --- | --- | --- | --- |",
@@ -287,7 +298,7 @@ def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
     lines = [
         f"### Deterministic return over the last {window} iterations",
         "",
-        "| env | method | seeds | iterations | mean (% of expert) | per seed |",
+        "| env | method | seeds | iterations | mean (% of the demonstrations' return) | per seed |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for g in groups:
@@ -302,18 +313,20 @@ def final_table(groups: list[Group], window: int = FINAL_WINDOW) -> list[str]:
 
 def normalised_scores(g: Group, budget: int) -> np.ndarray:
     """Per seed: the deterministic return over iterations ``budget - FINAL_WINDOW + 1`` to
-    ``budget``, as a share of the expert's (a window, so one lucky evaluation does not decide)."""
+    ``budget``, as a share of the demonstrations' return (a window, so one lucky evaluation
+    does not decide)."""
     return g.det[:, max(budget - FINAL_WINDOW, 0) : budget].mean(1) / g.expert
 
 
 def interval_table(groups: list[Group]) -> list[str]:
-    """Markdown rows: the IQM of the expert-normalised return at each budget the runs reach,
-    with its 95% bootstrap interval over seeds, and the probability that a seed of the method
-    beats a seed of MaxEntIRL alone (``none``) at that budget, with its interval (the two
-    methods' seeds resampled separately)."""
+    """Markdown rows: the IQM of the normalised return (a share of the demonstrations') at
+    each budget the runs reach, with its 95% bootstrap interval over seeds, and the probability
+    that a seed of the method beats a seed of MaxEntIRL alone (``none``) at that budget, with
+    its interval (the two methods' seeds resampled separately)."""
     lines = [
-        f"### Interval estimates: expert-normalised return (mean of the {FINAL_WINDOW} "
-        "iterations up to each budget), IQM over seeds [95% CI]; P(improvement) over none",
+        "### Interval estimates: return as a share of the demonstrations' (mean of the "
+        f"{FINAL_WINDOW} iterations up to each budget), IQM over seeds [95% CI]; "
+        "P(improvement) over none",
         "",
         "| env | method | seeds | budget | IQM [95% CI] | P(improvement over none) [95% CI] |",
         "| --- | --- | --- | --- | --- | --- |",
@@ -353,7 +366,7 @@ def stability_table(groups: list[Group], level: float = 0.9) -> list[str]:
     """Markdown rows: how a method stays once it gets to ``level``, and how its critic loss
     moves (the EQB stability study's measures), per seed."""
     lines = [
-        f"### Staying at {level:.0%} of the expert, and the critic loss",
+        f"### Staying at {level:.0%} of the demonstrations' return, and the critic loss",
         "",
         "| env | method | seeds | iterations | first at level | share of later iterations "
         "at level | critic-loss slope per iteration | critic loss, last iteration |",
@@ -386,8 +399,13 @@ def report(
     except OSError as e:
         raise UserError(f"cannot write the report to {out_dir}: {e.strerror or e}") from None
     lines = [
-        "Expert returns (deterministic): "
-        + ", ".join(sorted({f"{g.env} {g.expert:.1f}" for g in groups})),
+        "Expert returns: the demonstrations' average return, which every level and share "
+        f"below is a share of (the paper's Table {paper.EXPERT_TABLE}), and the expert's "
+        "fresh deterministic evaluation:",
+        "",
+        "| env | demonstrations | fresh deterministic evaluation |",
+        "| --- | --- | --- |",
+        *sorted({f"| {g.env} | {g.expert:.1f} | {g.expert_evaluated:.1f} |" for g in groups}),
         "",
     ]
     for level in LEVELS:

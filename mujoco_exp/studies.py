@@ -92,10 +92,11 @@ class Iterations:
 
 
 def paper_iterations(env: str) -> dict[str, dict[float, Iterations]]:
-    """The paper's iterations to each level of ``mujoco_exp.report.LEVELS`` on ``env``'s task,
+    """The paper's iterations to each level of ``mujoco_exp.report.LEVELS`` (50, 70 and 90%)
+    on ``env``'s task,
     by bootstrap ("none", "erb", "erb+eqb": MaxEntIRL alone, with ERB, with ERB+EQB), as
-    ``mujoco_exp.headline`` holds its Tables 2-4; "> N" where the paper says so. Empty for a
-    task the paper did not run."""
+    ``mujoco_exp.headline`` holds its Tables 3, 1 and 4; "> N" where the paper says so. Empty
+    for a task the paper did not run."""
     from mujoco_exp.headline import PAPER_CENSORED, PAPER_ITERATIONS, task_of
     from mujoco_exp.report import LEVELS
 
@@ -214,8 +215,10 @@ def committed_seconds(folder: Path) -> tuple[float, int, int]:
 
 # Fields a config.json written before the option existed lacks, and the value those runs used
 # (the option's default where it kept the old behaviour; ``mujoco_exp.report.method_name``
-# reads a missing reward_net the same way).
+# reads a missing reward_net the same way), and for f-IRL's objectives, which MaxEntIRL runs
+# lack since they train no discriminator, the discriminator those runs used.
 OLD_RUN_VALUES = {"reward_net": "mlp"}
+OLD_FIRL_RUN_VALUES = {"disc_net": "relu"}
 
 
 def rerun_configs(
@@ -232,8 +235,8 @@ def rerun_configs(
     ``variants`` keeps only the runs whose first folder under ``study`` is named there, and
     ``seeds`` only those seeds. A relative ``demos`` path is taken from ``root`` (the
     repository's root, where the runs were started). Options a run predates get the value it
-    used (``OLD_RUN_VALUES``); what changed in the code itself (see each study's README) a
-    rerun cannot undo.
+    used (``OLD_RUN_VALUES``, ``OLD_FIRL_RUN_VALUES``); what changed in the code itself (see
+    each study's README) a rerun cannot undo.
     """
     from mujoco_exp.config import IRLConfig
     from mujoco_exp.report import find_runs
@@ -248,7 +251,10 @@ def rerun_configs(
         if seeds is not None and fields["seed"] not in seeds:
             continue
         fields.pop("kind", None)
-        fields = {**OLD_RUN_VALUES, **fields, **changes, "out": str(out / relative)}
+        old = dict(OLD_RUN_VALUES)
+        if fields["objective"] != "maxentirl":
+            old.update(OLD_FIRL_RUN_VALUES)
+        fields = {**old, **fields, **changes, "out": str(out / relative)}
         if not Path(fields["demos"]).is_absolute():
             fields["demos"] = str(root / fields["demos"])
         tasks.append(IRLConfig(**fields))

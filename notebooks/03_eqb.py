@@ -249,7 +249,7 @@ print(
 )
 
 # %% [markdown]
-# The paper's Figure 3 runs 1000 iterations, and its text says that at the slow policy EQB
+# The paper's Figure 2 runs 1000 iterations, and its text says that at the slow policy EQB
 # reaches the expert much sooner than ERB. The claims report (`python -m toytree claims`, its
 # committed output `results/toytree/claims.txt`) checks that on the toy's full grid; the box
 # quotes it.

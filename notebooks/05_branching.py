@@ -16,7 +16,7 @@
 # %% [markdown]
 # # 5. The branching factor: harder exploration
 #
-# The paper runs its toy with branching factor $b = 10$ and $b = 15$ (Section 6, Figure 3,
+# The paper runs its toy with branching factor $b = 10$ and $b = 15$ (Section 6, Figure 2,
 # bottom row). More actions per node means sparser reward: a uniformly random learner stays on
 # the path for $k$ steps with probability $b^{-k}$. Exploration gets exponentially harder, and
 # the recipes, which replace exploration by the expert's transitions, should gain more.

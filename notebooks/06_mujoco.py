@@ -57,19 +57,23 @@ print("V_EQB on numpy arrays: ", recipes.eqb_value(q_expert.numpy(), q_policy.nu
 #
 # The paper's experts are SAC trained on the true reward. Nothing can be downloaded here, so
 # the repository trains its own (`python -m mujoco_exp train-expert`, then `demos`) and ships
-# them under `experts/`, with each expert's returns in the demonstrations' metadata.
+# them under `experts/`, with each expert's returns in the demonstrations' metadata: the
+# demonstrations' own average return, which every level below is a share of (as the paper's
+# levels are shares of its Table 2, "Average Demonstration Performance"), and a fresh
+# evaluation of the expert's deterministic and stochastic policies.
 
 # %%
 import json
 
 ROOT = course.repo_root()
-experts, expert_det = {}, {}
+experts, expert_level = {}, {}
 for meta_path in sorted((ROOT / "experts").glob("*/demos.json")):
     meta = json.loads(meta_path.read_text())
     experts[meta["env"]] = meta_path.with_suffix(".npz")
-    expert_det[meta["env"]] = meta["expert_det_return_mean"]
+    expert_level[meta["env"]] = meta["demo_return_mean"]
     print(
-        f"{meta['env']:28s} deterministic return {meta['expert_det_return_mean']:9.1f}, "
+        f"{meta['env']:28s} demonstrations' return {meta['demo_return_mean']:9.1f}, "
+        f"fresh evaluation: deterministic {meta['expert_det_return_mean']:9.1f}, "
         f"stochastic {meta['expert_stoch_return_mean']:9.1f}, "
         f"{meta['episodes']} demonstration episodes, "
         f"trained {meta['expert_training_steps']:,d} steps"
@@ -80,7 +84,7 @@ if not experts:
 # %% [markdown]
 # ## The shipped results
 #
-# The paper's Table 2 counts the iterations (5000 SAC environment steps each) until the
+# The paper's Tables 3, 1 and 4 count the iterations (5000 SAC environment steps each) until the
 # deterministic return reaches 50%, 70% and 90% of the expert's, for MaxEntIRL alone, with ERB,
 # and with ERB+EQB, over 5 seeds. `python -m mujoco_exp report` prints the same tables for the
 # runs shipped under `results/mujoco/` (each folder's README says what it is and how it was run),
@@ -361,7 +365,8 @@ if LIVE_ENV in experts:
                 f"deterministic return {float(row['det_return_mean']):8.1f}"
             )
         best = max(float(row["det_return_mean"]) for row in rows)
-        print(f"{bootstrap:8s} best: {best / expert_det[LIVE_ENV]:.0%} of the expert's return")
+        share = best / expert_level[LIVE_ENV]
+        print(f"{bootstrap:8s} best: {share:.0%} of the demonstrations' return")
     print(
         f"the live runs took {2 * LIVE_ITERATIONS * per_iteration:.0f} s, "
         f"{per_iteration:.0f} s per iteration: LIVE_ITERATIONS = 20 would take about "

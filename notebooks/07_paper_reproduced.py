@@ -384,10 +384,13 @@ else:
 # %% [markdown]
 # ## 4. MuJoCo: the Hopper table and curves
 #
-# Section 7 counts, for MaxEntIRL alone, with ERB and with ERB+EQB, the iterations until the
-# deterministic return (averaged over seeds) reaches each level of the expert's return
-# (`mujoco_exp.report.LEVELS`). `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current
-# code (3 seeds x 60 iterations of each method; its README says how they were run, and
+# Section 7 counts (Tables 3, 1 and 4, at 50, 70 and 90%), for MaxEntIRL alone, with ERB and
+# with ERB+EQB, the iterations until the deterministic return (averaged over seeds) reaches
+# each level (`mujoco_exp.report.LEVELS`) of the expert's return, which is the demonstrations'
+# average return (Table 2, "Average Demonstration Performance"); ours is too, with the
+# expert's return in a fresh deterministic evaluation printed beside it.
+# `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (3 seeds x 60
+# iterations of each method; its README says how they were run, and
 # `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
 # numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the same), read
 # by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own expert. The
@@ -414,7 +417,8 @@ ours = {
 }
 task = headline.task_of(hopper[0].env)
 print(
-    f"expert (deterministic): ours {hopper[0].expert:.1f}, the paper's "
+    f"expert (the demonstrations' return): ours {hopper[0].expert:.1f} (fresh deterministic "
+    f"evaluation {hopper[0].expert_evaluated:.1f}), the paper's "
     f"{headline.PAPER_EXPERT[task]:.1f} ({task}-v2)"
 )
 for g in hopper:

@@ -230,13 +230,27 @@ def test_report_leaves_out_a_run_still_going_beside_finished_ones(tmp_path):
 
 
 def test_report_reads_the_expert_return_a_run_carries(tmp_path, monkeypatch):
-    """A run folder keeps a copy of its demos' metadata, so report works from any directory."""
+    """A run folder keeps a copy of its demos' metadata, so report works from any directory.
+    The expert level is the demonstrations' own return (the paper's Table 2), the fresh
+    evaluation is kept beside it, and a file without the demonstrations' return is refused
+    rather than read for the evaluation's."""
     for seed in range(2):
         synthetic_run(tmp_path, "none", seed, [10.0, 60.0])
-        (tmp_path / f"none_s{seed}" / "demos.json").write_text('{"expert_det_return_mean": 100}')
+        (tmp_path / f"none_s{seed}" / "demos.json").write_text(
+            '{"demo_return_mean": 100, "expert_det_return_mean": 80}'
+        )
     monkeypatch.chdir(tmp_path / "none_s0")  # config's "none.npz" does not resolve from here
-    groups = load_groups([str(tmp_path)])
-    assert groups[0].expert == 100.0
+    [group] = load_groups([str(tmp_path)])
+    assert (group.expert, group.expert_evaluated) == (100.0, 80.0)
+    text = report([str(tmp_path)], str(tmp_path / "out"))
+    assert "| Toy-v0 | 100.0 | 80.0 |" in text
+    assert "| Toy-v0 | maxentirl/none | 2 | 2 | 35 (35%) | 35, 35 |" in text  # 35 of 100
+    seventy = text.split("### Iterations to 70% of the demonstrations' return")[1]
+    assert "| Toy-v0 | maxentirl/none | 2 | > 2 | > 2, > 2 |" in seventy  # 60 < 70, not 0.7 * 80
+    for seed in range(2):
+        (tmp_path / f"none_s{seed}" / "demos.json").write_text('{"expert_det_return_mean": 80}')
+    with pytest.raises(UserError, match="no demonstrations' return for Toy-v0"):
+        load_groups([str(tmp_path)])
 
 
 def test_irl_run_copies_the_demos_metadata(demos, tmp_path):
@@ -266,7 +280,7 @@ def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
         run = Path(task.out)
         synthetic_run(run.parent, task.bootstrap, 0, det)
         (run.parent / f"{task.bootstrap}_s0").rename(run)
-        (run / "demos.json").write_text('{"expert_det_return_mean": 100}')
+        (run / "demos.json").write_text('{"demo_return_mean": 100}')
     png, status = redraw(tasks, tmp_path, 30.0)
     assert "none: iteration 2, det return 20; erb+eqb: iteration 2, det return 90" in status
     assert png.stat().st_size > 0
@@ -305,25 +319,32 @@ def test_headline_table_beside_the_papers_numbers(tmp_path):
     # baseline
     synthetic_run(tmp_path, "erb+eqb", 0, list(30 * x), env="Hopper-v5", reward_net="mlp")
     synthetic_run(tmp_path, "none", 0, list(10 * x), env="Walker2d-v5", objective="js")
-    lines = headline_table(load_groups([str(tmp_path)], expert_override=100.0))
+    # f-IRL's discriminator, and the older one (a config.json without disc_net) named apart
+    synthetic_run(
+        tmp_path, "none", 1, list(10 * x), env="Walker2d-v5", objective="js", disc_net="firl"
+    )
+    for run in tmp_path.iterdir():
+        (run / "demos.json").write_text('{"demo_return_mean": 100, "expert_det_return_mean": 90}')
+    lines = headline_table(load_groups([str(tmp_path)]))
     assert lines[0].startswith("| task | method | seeds | iterations run | 50% ours (per seed)")
     # 70%: none at 7 (per seed 8, 7, 7); the paper's 126; 90% never in 8 iterations, paper > 200
     assert lines[2] == (
         "| Hopper-v5 | MaxEntIRL | 3 | 8 | 5 (6, 5, 5) | 84 | 7 (8, 7, 7) | 126 | "
-        "> 8 (all > 8) | > 200 | - | 60% (55%, 60%, 65%) | 100 (3498) |"
+        "> 8 (all > 8) | > 200 | - | 60% (55%, 60%, 65%) | 100 (90; 3498) |"
     )
     # erb+eqb: 70% at 3 (30 i - 5 >= 70 at i = 3, per seed 3, 3, 3); 7 / 3 = 2.33x; the
     # paper's 126 / 7 = 18.00x
     assert lines[3] == (
         "| Hopper-v5 | MaxEntIRL + ERB + EQB | 3 | 8 | 2 (2, 2, 2) | 4 | 3 (3, 3, 3) | 7 | "
-        "3 (4, 3, 3) | 19 | 2.33x (paper 18.00x) | 180% (175%, 180%, 185%) | 100 (3498) |"
+        "3 (4, 3, 3) | 19 | 2.33x (paper 18.00x) | 180% (175%, 180%, 185%) | 100 (90; 3498) |"
     )
     assert lines[4].startswith("| Hopper-v5 | MaxEntIRL + ERB + EQB [r(s) mlp] | 1 | 8 |")
-    assert lines[4].endswith("| 3 (3) | - | 3 (3) | - | - | 180% (180%) | 100 (3498) |")
+    assert lines[4].endswith("| 3 (3) | - | 3 (3) | - | - | 180% (180%) | 100 (90; 3498) |")
     # the paper has no f-IRL table: no paper cells
-    assert lines[5] == (
-        "| Walker2d-v5 | f-IRL JS | 1 | 8 | 5 (5) | - | 7 (7) | - | > 8 (> 8) | - | - | "
-        "60% (60%) | 100 (5284) |"
+    assert lines[5].startswith("| Walker2d-v5 | f-IRL JS | 1 | 8 | 5 (5) |")
+    assert lines[6] == (
+        "| Walker2d-v5 | f-IRL JS [disc relu] | 1 | 8 | 5 (5) | - | 7 (7) | - | > 8 (> 8) | - "
+        "| - | 60% (60%) | 100 (90; 5284) |"
     )
 
 
@@ -350,7 +371,7 @@ def test_headline_counts_finished_runs_only(tmp_path):
         synthetic_run(tmp_path, "none", seed, list(10 * x), iterations=8)
     synthetic_run(tmp_path, "erb", 0, list(10 * x[:3]), iterations=8)
     for run in tmp_path.iterdir():
-        (run / "demos.json").write_text('{"expert_det_return_mean": 100}')
+        (run / "demos.json").write_text('{"demo_return_mean": 100}')
     text = headline([str(tmp_path)])
     table, _, rest = text.partition("\n\n")
     assert [line.split(" | ")[1:4] for line in table.splitlines()[2:]] == [["MaxEntIRL", "2", "8"]]

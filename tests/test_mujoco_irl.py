@@ -72,6 +72,25 @@ def test_end_to_end(demos, tmp_path, objective, bootstrap):
         assert 0.0 < float(row["eqb_expert_weight"]) < 1.0
 
 
+def test_firl_objectives_train_the_discriminator_disc_net_names(demos, tmp_path):
+    """f-IRL's ResNetAIRLDisc by default; ``--disc-net relu``, the older one, on request; a
+    MaxEntIRL run trains none."""
+    from mujoco_exp.objectives import Discriminator, ReluDiscriminator
+
+    made = {
+        name: IRLRun(tiny(demos, tmp_path / name, objective=objective, **kw)).disc
+        for name, objective, kw in [
+            ("default", "js", {}),
+            ("relu", "js", {"disc_net": "relu"}),
+            ("ant", "fkl", {"disc_blocks": 5}),
+            ("maxentirl", "maxentirl", {}),
+        ]
+    }
+    assert type(made["default"]) is Discriminator and len(made["default"].blocks) == 2
+    assert type(made["relu"]) is ReluDiscriminator and len(made["ant"].blocks) == 5
+    assert made["maxentirl"] is None
+
+
 @pytest.mark.parametrize("fraction", [0.0, 0.25, 0.5, 1.0])
 def test_erb_batch_has_exact_expert_fraction_and_relabelled_rewards(demos, tmp_path, fraction):
     irl = IRLRun(

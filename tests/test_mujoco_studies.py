@@ -117,9 +117,16 @@ def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path)
         "paper",
     ]
     assert all(t.seed == 0 and t.iterations == 1 and t.reward_net == "firl" for t in smoke)
+    assert all(t.disc_net == "firl" for t in [*tasks, *smoke])  # MaxEntIRL: none, the default
+    js = studies.rerun_configs(RESULTS / "mujoco" / "Hopper-v5-js", tmp_path / "js", ROOT)
+    assert (
+        '"disc_net"'
+        not in (RESULTS / "mujoco" / "Hopper-v5-js" / "none" / "seed0" / "config.json").read_text()
+    )
+    assert len(js) == 9 and all(t.objective == "js" and t.disc_net == "relu" for t in js)
     assert {t.eqb_value for t in smoke} == {"soft-max", "hard-max"}
     # the printed command line gives the same config back
-    for task in [first, *smoke]:
+    for task in [first, *smoke, js[0]]:
         command = studies.irl_command(task, ROOT)
         assert str(ROOT) not in command.replace(str(tmp_path), "")
         args = build_parser().parse_args(command.split()[3:])
@@ -147,7 +154,8 @@ def test_the_readme_headline_table_is_what_headline_prints_for_the_folders_it_na
 
 def test_both_expert_tables_show_every_shipped_experts_measured_returns():
     """Each experts/ENV/demos.json has a row in README.md's and experts/README.md's expert
-    tables, with its deterministic and stochastic returns as ``demos`` measured them."""
+    tables, with its demonstrations' average return (the level of every table, the paper's
+    Table 2) and its deterministic and stochastic returns as ``demos`` measured them."""
     import json
 
     tables = []
@@ -163,9 +171,9 @@ def test_both_expert_tables_show_every_shipped_experts_measured_returns():
     for path in shipped:
         meta = json.loads(path.read_text())
         expected = [
-            f"{meta[f'expert_{kind}_return_mean']:.1f} +- {meta[f'expert_{kind}_return_std']:.1f}"
-            for kind in ("det", "stoch")
+            f"{meta[f'{kind}_return_mean']:.1f} +- {meta[f'{kind}_return_std']:.1f}"
+            for kind in ("demo", "expert_det", "expert_stoch")
         ]
         for table in tables:
             [row] = [line for line in table if line.startswith(f"| {meta['env']} |")]
-            assert [cell.strip() for cell in row.strip("|").split("|")][-2:] == expected, row
+            assert [cell.strip() for cell in row.strip("|").split("|")][-3:] == expected, row

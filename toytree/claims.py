@@ -3,7 +3,7 @@
 Two metrics, both per seed, reported as mean +- std over seeds:
 
 - T90: the first iteration at which the return reaches 90% of the expert's return (the
-  paper's Table 3 metric); a seed that never gets there within the budget counts as
+  paper's Table 4 metric); a seed that never gets there within the budget counts as
   budget + 1 and is shown as ">budget".
 - AUC: the mean return over iterations 0..I divided by the expert's return, the normalised
   area under the learning curve. It is defined for every curve, also where T90 is censored,

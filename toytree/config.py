@@ -143,7 +143,7 @@ class ToyConfig:
 
     # ---- the figure grid of ``python -m toytree figures`` ----
     grid_branchings: tuple[int, ...] = (10, 15)
-    """Rows of the tree figure (the paper's Figure 3)."""
+    """Rows of the tree figure (the paper's Figure 2)."""
     grid_policy_lrs: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
     """Columns of the tree figure."""
     shaky_probability: float = 0.2

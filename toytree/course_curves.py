@@ -1,7 +1,8 @@
 """The course's learning curves, computed once and shared by its sliders, and their tables.
 
 ``curves`` is a cache: a slider callback reads it, so moving a slider only plots. The summary
-table is the paper's Tables 2-4 metric (iterations to a fraction of the expert's return).
+table is the metric of the paper's Tables 3, 1 and 4 (iterations to 50, 70 and 90% of the
+expert's return).
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ def curves_summary(
     curve_sets: dict[str, np.ndarray], expert: float, fractions: Sequence[float] = (0.5, 0.7)
 ) -> str:
     """An HTML table: per method, the final return (mean and std over seeds) and the iterations
-    to reach each of ``fractions`` of the expert's return (the paper's Tables 2-4 metric)."""
+    to reach each of ``fractions`` of the expert's return (the metric of the paper's Tables 3, 1
+    and 4, at 50, 70 and 90%)."""
     head = "".join(f"<th>iterations to {f:.0%} of expert</th>" for f in fractions)
     rows = []
     for method, curve_set in curve_sets.items():

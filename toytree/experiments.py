@@ -1,4 +1,4 @@
-"""The paper's toy experiments: the tree grid (Figure 3) and shaky hands (Figure 2, right).
+"""The paper's toy experiments: the tree grid (Figure 2) and shaky hands (Figure 1, right).
 
 ``run_experiments`` trains every configuration, two worker processes at a time, and returns
 the tidy table behind ``curves.csv``: one row per (experiment, configuration, seed, iteration).

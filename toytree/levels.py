@@ -1,4 +1,5 @@
-"""The first iteration at which a learning curve reaches a level: the paper's Tables 2-4 metric.
+"""The first iteration at which a learning curve reaches a level: the metric of the paper's
+Tables 3, 1 and 4 (50, 70 and 90%).
 
 One function for the toy (claims' T90, the course's tables) and for MuJoCo (``report``), with
 one meaning of "never": NaN. How a table shows or censors "never" (">1000", "> 60", budget + 1

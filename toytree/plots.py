@@ -1,4 +1,4 @@
-"""The toy figures: the tree grid laid out like the paper's Figure 3, shaky hands, and the
+"""The toy figures: the tree grid laid out like the paper's Figure 2, shaky hands, and the
 course's drawings (learning curves with their table, the tree coloured by the learner, EQB's
 meta-policy objective).
 
