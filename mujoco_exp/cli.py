@@ -49,7 +49,9 @@ def _demos(args: argparse.Namespace) -> None:
     if not config.from_demos:
         meta = record_demos(config)
         print(
-            f"{meta['transitions']} transitions in {config.out}; expert deterministic return "
+            f"{meta['transitions']} transitions in {config.out}; their return "
+            f"{meta['demo_return_mean']:.1f} +- {meta['demo_return_std']:.1f} (the level of "
+            "every report); expert deterministic return "
             f"{meta['expert_det_return_mean']:.1f} +- {meta['expert_det_return_std']:.1f}, "
             f"stochastic {meta['expert_stoch_return_mean']:.1f} +- "
             f"{meta['expert_stoch_return_std']:.1f} ({meta['eval_episodes']} episodes each)"
