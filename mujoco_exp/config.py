@@ -8,11 +8,12 @@ documentation and its ``--flag`` text (``toytree.configcli`` builds the options)
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from mujoco_exp.bounds import BOUNDS
+from toytree.bounds import check_fields
+from toytree.configcli import flag
 from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 
@@ -210,18 +211,17 @@ class DemoConfig:
         "under --out first (a finished demo is otherwise refused)",
     )
 
+    def __post_init__(self) -> None:
+        check_fields(self, BOUNDS, flag)
+
 
 def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:
     """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for every knob out of
-    range, and, with ``require_paths``, for a missing input or output path (a sweep's base
-    config has none)."""
-    for f in dataclasses.fields(config):
-        value = getattr(config, f.name)
-        if isinstance(value, float) and not math.isfinite(value):
-            raise ConfigError(f"--{f.name.replace('_', '-')} must be a finite number, got {value}")
+    range (its type and ``bounds.BOUNDS``, then the rules that tie fields together), and,
+    with ``require_paths``, for a missing input or output path (a sweep's base config has
+    none)."""
+    check_fields(config, BOUNDS, flag)
     if isinstance(config, DemosConfig):
-        if config.episodes < 1 or config.eval_episodes < 1:
-            raise ConfigError("--episodes and --eval-episodes must be positive")
         if config.from_demos:
             if not config.export_minari:
                 raise ConfigError("--from-demos needs --export-minari NAME")
@@ -230,36 +230,23 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
         elif require_paths and (not config.expert or not config.out.endswith(".npz")):
             raise ConfigError("--expert and --out NAME.npz are required (or --from-demos)")
         return
-    positive = ["hidden", "lr", "batch_size", "replay_size", "eval_episodes", "tau"]
     if isinstance(config, TransferConfig) and config.stop_at_return:
         raise ConfigError("transfer runs every step of its budget: --stop-at-return is not used")
-    if isinstance(config, ExpertConfig):
-        positive += ["steps", "eval_every", "checkpoint_every", "checkpoint_minutes"]
+    # A run whose random start covers its whole budget would make no SAC update at all.
+    budget = config.steps if isinstance(config, ExpertConfig) else None
     if isinstance(config, IRLConfig):
-        positive += [
-            "iterations",
-            "sac_steps",
-            "learner_episodes",
-            "horizon",
-            "reward_hidden",
-            "reward_lr",
-            "expert_episodes",
-            "disc_blocks",
-            "disc_steps",
-            "disc_batch",
-            "disc_lr",
-        ]
-        if not 0.0 <= config.expert_fraction <= 1.0:
-            raise ConfigError(f"--expert-fraction must be in [0, 1], got {config.expert_fraction}")
-        if config.alpha_expert <= 0:
-            raise ConfigError(f"--alpha-expert must be positive, got {config.alpha_expert}")
+        budget = config.iterations * config.sac_steps
+    if budget is not None and config.random_steps >= budget:
+        raise ConfigError(
+            f"--random-steps {config.random_steps} covers the whole run ({budget} env steps): "
+            "SAC would never update"
+        )
+    if isinstance(config, IRLConfig):
         final = config.expert_fraction_final
         if final != -1.0 and not 0.0 <= final <= 1.0:
             raise ConfigError(f"--expert-fraction-final must be in [0, 1] or -1, got {final}")
         if (final != -1.0) != (config.expert_fraction_decay > 0):
             raise ConfigError("--expert-fraction-final and --expert-fraction-decay go together")
-        if config.eqb_anneal < 0 or config.expert_fraction_decay < 0:
-            raise ConfigError("--eqb-anneal and --expert-fraction-decay must be >= 0")
         if config.bootstrap == "sqil" and config.objective != "maxentirl":
             raise ConfigError("SQIL learns no reward: leave --objective at maxentirl")
         eqb_only = config.eqb_anneal or config.actor_alpha_expert
@@ -283,19 +270,6 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
                 )
         if require_paths and not config.demos:
             raise ConfigError("--demos is required")
-    for name in positive:
-        if not getattr(config, name) > 0:
-            raise ConfigError(
-                f"--{name.replace('_', '-')} must be positive, got {getattr(config, name)}"
-            )
-    if config.alpha <= 0:
-        raise ConfigError(f"--alpha must be positive, got {config.alpha}")
-    if not 0.0 <= config.gamma < 1.0:
-        raise ConfigError(f"--gamma must be in [0, 1), got {config.gamma}")
-    if config.random_steps < 0 or config.checkpoint_buffer < 0:
-        raise ConfigError("--random-steps and --checkpoint-buffer must be >= 0")
-    if getattr(config, "reward_snapshot_every", 0) < 0:
-        raise ConfigError("--reward-snapshot-every must be >= 0")
     if config.device not in ("auto", "cpu", "cuda") and not config.device.startswith("cuda:"):
         raise ConfigError(f"unknown device {config.device!r}; use auto, cpu or cuda")
     if require_paths and not getattr(config, "out", "x"):

@@ -42,9 +42,18 @@ from mujoco_exp.config import DemosConfig
 from mujoco_exp.envs import STREAM_DEMOS, episode_seed, evaluate, make_env
 from mujoco_exp.expert import load_actor_file
 from mujoco_exp.runs import atomic_write_bytes, atomic_write_json
+from toytree.bounds import type_error
 from toytree.errors import UserError
 
 SCHEMA = "mujoco_exp.demos/1"
+# The flag and index fields, whose dtype a file from elsewhere may get wrong (floats for
+# booleans: a "terminated" of 7 would count as a termination).
+FLAG_TYPES = (
+    ("has_next_action", np.bool_, "bool"),
+    ("terminated", np.bool_, "bool"),
+    ("truncated", np.bool_, "bool"),
+    ("episode", np.integer, "integers"),
+)
 FIELDS = {
     "obs": np.float32,
     "actions": np.float32,
@@ -162,11 +171,52 @@ def load_demos(path: str, env_id: str, n_episodes: int) -> dict[str, np.ndarray]
     space = env.action_space
     check_demos(data, path, env_id, env.observation_space.shape[0], space.low, space.high)
     n = len(data["obs"])
+    if not path.startswith(MINARI_PREFIX):
+        check_metadata(Path(path).with_suffix(".json"), env_id, n)
     available = int(data["episode"].max()) + 1 if n else 0
     if available < n_episodes:
         raise UserError(f"demos {path} hold {available} episodes, {n_episodes} requested")
     keep = data["episode"] < n_episodes
     return {k: v[keep] for k, v in data.items()}
+
+
+# The metadata a demo file's NAME.json holds (``record_demos``) that readers rely on, with
+# their types: the env id, the sizes, the expert returns a report divides by.
+METADATA_TYPES = {
+    "env": str,
+    "obs_dim": int,
+    "act_dim": int,
+    "episodes": int,
+    "transitions": int,
+    "demo_return_mean": float,
+    "expert_det_return_mean": float,
+}
+
+
+def check_metadata(meta_path: Path, env_id: str, n_rows: int) -> None:
+    """Refuse (``UserError``) a NAME.json beside the demos that is not a JSON object, holds one
+    of ``METADATA_TYPES`` with another type (a return that is no finite number), names
+    another env than ``env_id`` or counts other transitions than the file's ``n_rows``. Demos
+    without a NAME.json are accepted (a report then needs ``--expert-return``)."""
+    if not meta_path.is_file():
+        return
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (OSError, ValueError) as e:
+        raise UserError(f"demos metadata {meta_path} is unreadable: {e}") from None
+    if not isinstance(meta, dict):
+        raise UserError(f"demos metadata {meta_path} is not a JSON object")
+    for key, kind in METADATA_TYPES.items():
+        reason = type_error(kind, meta[key]) if key in meta else None
+        if reason is not None:
+            raise UserError(f"demos metadata {meta_path}: {key} {reason}")
+    if meta.get("env", env_id) != env_id:
+        raise UserError(f"demos metadata {meta_path} names the env {meta['env']}, not {env_id}")
+    if meta.get("transitions", n_rows) != n_rows:
+        raise UserError(
+            f"demos metadata {meta_path} counts {meta['transitions']} transitions, the demos "
+            f"hold {n_rows}: it describes another file"
+        )
 
 
 ACTION_SLACK = 1e-3  # relative: actions are tanh outputs, at most the bound itself
@@ -183,11 +233,20 @@ def check_demos(
     """Refuse (``UserError``, naming the first bad row) demos that do not fit the schema or
     the env: ragged fields, wrong dimensions, NaN or inf, episodes out of order, actions
     outside the action space (a file recorded with other bounds or units)."""
+    missing = [k for k in FIELDS if k not in data]
+    if missing:  # a dict from Python (files are read field by field)
+        raise UserError(f"demos {path} lack the field {', '.join(missing)} (schema {SCHEMA})")
     n = len(data["obs"])
     lengths = {k: len(v) for k, v in data.items()}
     if any(length != n for length in lengths.values()):
         ragged = ", ".join(f"{k} {length}" for k, length in lengths.items() if length != n)
         raise UserError(f"demos {path} are corrupt: obs has {n} rows but {ragged}")
+    for name, kind, what in FLAG_TYPES:
+        if not np.issubdtype(data[name].dtype, kind):
+            raise UserError(
+                f"demos {path}: {name} is stored as {data[name].dtype}, not {what} "
+                f"(schema {SCHEMA})"
+            )
     act_dim = len(high)
     for name in ("obs", "next_obs", "actions", "next_actions"):
         if data[name].ndim != 2:
@@ -246,7 +305,7 @@ def expert_return(path: str | Path, key: str = DEMO_RETURN) -> float | None:
     meta = Path(path).with_suffix(".json")
     try:
         return float(json.loads(meta.read_text())[key])
-    except (OSError, ValueError, KeyError):
+    except (OSError, ValueError, KeyError, TypeError):  # TypeError: a .json that is a list
         return None
 
 

@@ -10,6 +10,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from mujoco_exp.bounds import check_memory
 from mujoco_exp.buffer import ReplayBuffer
 from mujoco_exp.config import SACConfig
 from mujoco_exp.envs import STREAM_TRAIN, dims, episode_seed, make_env
@@ -24,6 +25,7 @@ class Learner:
         self.env = make_env(config.env)
         self.eval_env = make_env(config.env)
         self.obs_dim, self.act_dim, self.act_limit = dims(self.env)
+        check_memory(config, self.obs_dim, self.act_dim)  # before the buffer is allocated
         self.sac = SAC(self.obs_dim, self.act_dim, self.act_limit, config, alpha_expert, eqb_value)
         self.buffer = ReplayBuffer(self.obs_dim, self.act_dim, config.replay_size)
         self.rng = np.random.default_rng([config.seed, STREAM_TRAIN])

@@ -13,13 +13,17 @@ least ``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
 
 from __future__ import annotations
 
-import csv
 import json
+import os
+import shutil
+import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from mujoco_exp.csvrows import complete_rows
 from mujoco_exp.demos import EVALUATED_RETURN, expert_return
 from mujoco_exp.figures import plot, plot_diagnostics
 from mujoco_exp.runs import STOPPED_FILE
@@ -49,8 +53,18 @@ class Group:
     expert_evaluated: float = float("nan")  # the expert's fresh deterministic evaluation
 
 
+RUN_KEYS = ("env", "seed", "objective", "bootstrap")  # what every IRL config.json holds
+
+
+def warn(message: str) -> None:
+    """One warning line on stderr: a malformed folder is skipped, the report goes on."""
+    print(f"mujoco_exp: warning: {message}", file=sys.stderr)
+
+
 def find_runs(paths: list[str]) -> list[Path]:
-    """IRL run folders among ``paths`` (each a run folder or a folder holding run folders)."""
+    """IRL run folders among ``paths`` (each a run folder or a folder holding run folders).
+    A config.json that is unreadable, not a JSON object or lacks ``RUN_KEYS`` (a stray or
+    truncated file) is skipped with one warning line naming it."""
     runs = []
     for p in map(Path, paths):
         if not p.exists():
@@ -58,8 +72,20 @@ def find_runs(paths: list[str]) -> list[Path]:
         for cfg in sorted(
             [p / "config.json"] if (p / "config.json").exists() else p.rglob("config.json")
         ):
-            if json.loads(cfg.read_text()).get("kind") == "irl":
-                runs.append(cfg.parent)
+            try:
+                config = json.loads(cfg.read_text())
+            except (OSError, ValueError) as e:
+                warn(f"skipping {cfg.parent}: its config.json is unreadable ({e})")
+                continue
+            if not isinstance(config, dict):
+                warn(f"skipping {cfg.parent}: its config.json is not a JSON object")
+                continue
+            if config.get("kind") != "irl":
+                continue  # another command's run
+            if missing := [k for k in RUN_KEYS if k not in config]:
+                warn(f"skipping {cfg.parent}: its config.json lacks {', '.join(missing)}")
+                continue
+            runs.append(cfg.parent)
     if not runs:
         raise UserError(f"no IRL run folders under {' '.join(paths)}")
     return runs
@@ -120,10 +146,12 @@ def load_groups(
     found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
     for run in find_runs(paths):
         config = json.loads((run / "config.json").read_text())
-        if not (run / "metrics.csv").exists():  # a run that has not finished an iteration
+        # No file or no row: a run that has not finished an iteration. A last row a killed
+        # writer left without its line end is not one.
+        rows = complete_rows(run / "metrics.csv")
+        if rows and not {"det_return_mean", "stoch_return_mean"} <= set(rows[0]):
+            warn(f"skipping {run}: its metrics.csv has no det_return_mean or stoch_return_mean")
             continue
-        with open(run / "metrics.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
         if rows:
             found.setdefault((config["env"], method_name(config)), []).append(
                 (config["seed"], config, rows, run)
@@ -392,12 +420,15 @@ def stability_table(groups: list[Group], level: float = 0.9) -> list[str]:
 def report(
     paths: list[str], out: str, expert_override: float | None = None, iterations: int | None = None
 ) -> str:
+    """The report's text; report.md and the figures are written to ``out`` (see
+    ``write_report``). Refused, with nothing written, when no run has finished an iteration."""
     groups = load_groups(paths, expert_override, iterations)
     out_dir = Path(out)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise UserError(f"cannot write the report to {out_dir}: {e.strerror or e}") from None
+    if not groups:
+        raise UserError(
+            f"no run under {' '.join(paths)} has finished an iteration: no report to write "
+            f"(what {out_dir} holds is left as it is)"
+        )
     lines = [
         "Expert returns: the demonstrations' average return, which every level and share "
         f"below is a share of (the paper's Table {paper.EXPERT_TABLE}), and the expert's "
@@ -417,7 +448,29 @@ def report(
     if left_out:
         lines += ["Left out (their groups hold finished runs):", *(f"- {r}" for r in left_out), ""]
     text = "\n".join(lines)
-    (out_dir / "report.md").write_text(text)
-    for path in plot(groups, out_dir) + plot_diagnostics(groups, out_dir):
+    for path in write_report(out_dir, text, groups):
         text += f"\nfigure: {path}"
     return text
+
+
+def write_report(out_dir: Path, text: str, groups: list[Group]) -> list[Path]:
+    """report.md and the figures, drawn into a temporary folder inside ``out_dir`` and then
+    renamed over the old ones: a failed write (a full disk) leaves the old report whole and
+    no temporary file behind. Returns the figures' paths."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=out_dir, prefix=".report-"))
+    except OSError as e:
+        raise UserError(f"cannot write the report to {out_dir}: {e.strerror or e}") from None
+    try:
+        (staging / "report.md").write_text(text)
+        figures = plot(groups, staging) + plot_diagnostics(groups, staging)
+        for path in [staging / "report.md", *figures]:
+            os.replace(path, out_dir / path.name)
+    except OSError as e:
+        raise UserError(
+            f"cannot write the report to {out_dir}: {e.strerror or e}; the old report is kept"
+        ) from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [out_dir / path.name for path in figures]

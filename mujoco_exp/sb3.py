@@ -39,6 +39,8 @@ from torch.nn import functional as F
 
 from mujoco_exp.demos import check_demos, read_demos
 from mujoco_exp.irl import expert_transitions
+from toytree.bounds import POSITIVE, SHARE, value_error
+from toytree.errors import ConfigError
 from toytree.recipes import bootstrapped_target, erb_split
 
 EXPERT_FIELDS = ("obs", "act", "rew", "next_obs", "done", "next_act_expert", "has_next_action")
@@ -86,10 +88,12 @@ class ERBSAC(SAC):
         _init_setup_model: bool = True,
         **sac_kwargs: Any,
     ):
-        if not 0.0 <= expert_fraction <= 1.0:
-            raise ValueError(f"expert_fraction must be in [0, 1], got {expert_fraction}")
-        if alpha_expert <= 0:
-            raise ValueError(f"alpha_expert must be positive, got {alpha_expert}")
+        for name, value, bound in (
+            ("expert_fraction", expert_fraction, SHARE),
+            ("alpha_expert", alpha_expert, POSITIVE),
+        ):
+            if (reason := value_error(float, value, bound)) is not None:
+                raise ConfigError(f"{name} {reason}")
         super().__init__(policy, env, _init_setup_model=False, **sac_kwargs)
         self.expert_fraction, self.eqb, self.alpha_expert = expert_fraction, eqb, alpha_expert
         if _init_setup_model:

@@ -118,12 +118,11 @@ def paper_iterations(env: str) -> dict[str, dict[float, Iterations]]:
 
 
 def metrics_rows(run: Path) -> int:
-    """Rows (finished iterations) in a run folder's metrics.csv; 0 when there is none."""
-    path = Path(run) / "metrics.csv"
-    if not path.exists():
-        return 0
-    with open(path, newline="") as f:
-        return max(sum(1 for _ in f) - 1, 0)
+    """Rows (finished iterations) in a run folder's metrics.csv; 0 when there is none. A last
+    row without its line end (its writer was killed) is no finished iteration."""
+    from mujoco_exp.csvrows import complete_rows  # here: the module's importers stay light
+
+    return len(complete_rows(Path(run) / "metrics.csv"))
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
+from toytree.bounds import POSITIVE, Bound, check_fields
 from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 from toytree.tree import check_tree_knobs
@@ -19,6 +20,8 @@ METHODS = ("maxentirl", "erb", "erb+eqb", "bc")
 REWARD_WEIGHTINGS = ("per_trajectory", "indicator", "count")
 STEP_NORMALISATIONS = ("sum", "distinct", "mean")
 PARENT_RETURNS = ("deepest", "final")
+# The grids' values; the other fields' ranges are checked by ``check_config``.
+GRID_BOUNDS = {"grid_branchings": Bound(2), "grid_policy_lrs": POSITIVE}
 
 
 @dataclass(frozen=True)
@@ -174,7 +177,9 @@ class ToyConfig:
 
 def check_config(c: ToyConfig) -> None:
     """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for any knob out of
-    range."""
+    range: first every field's type (``toytree.bounds``: an integer where one is meant, finite
+    numbers, in the grids too), then the ranges."""
+    check_fields(c, GRID_BOUNDS, lambda name: name.replace("_", "-"))
     check_tree_knobs(c.branching, c.depth, c.shaky, c.resolved_horizon)
     if not (math.isfinite(c.resolved_gamma) and 0.0 <= c.resolved_gamma <= 1.0):
         raise ConfigError(f"gamma must be in [0, 1], got {c.gamma}")
