@@ -23,6 +23,17 @@
 # what makes the inner RL loop of inverse RL slow here is a question this notebook measures at
 # its end.
 #
+# Inverse RL learns a reward from an expert's demonstrations, and a policy that is good under
+# that reward. The inverse RL method this course starts from is **MaxEntIRL** (maximum-entropy
+# inverse RL, Ziebart et al., 2008): it assumes the expert is soft-optimal (it maximises
+# return plus the entropy of its choices) and alternates two loops. The outer loop takes one
+# step on the reward, raising it where the expert goes and lowering it where the learner goes;
+# the inner loop runs reinforcement learning on the current reward. In the paper that inner
+# loop is **SAC** (Soft Actor-Critic, Haarnoja et al., 2018): a critic $Q(s, a)$ learned from a
+# replay buffer of past transitions, and a separate policy (the actor) that climbs the critic,
+# both with an entropy bonus weighted by $\alpha$. The toy's learner below does the same with
+# tables.
+#
 # In this notebook: the tree as an environment, the expert's demonstration, the two loops of
 # MaxEntIRL and the tabular learner, and a picture of the tree coloured by what the learner
 # believes as it learns.

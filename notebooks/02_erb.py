@@ -22,12 +22,16 @@
 # takes the first five leftmost actions once in $10^5$ episodes. Yet the demonstration shows
 # those transitions plainly.
 # **Expert replay bootstrapping** (ERB, Section 4, Algorithm 1) puts them in the learner's
-# batches: every SAC batch $B_P$ is a fixed fraction of expert transitions $B_E$ and the rest
-# learner transitions, with the total batch size unchanged,
+# batches: every SAC batch $B$ is a batch $B_E$ of expert transitions, a fixed fraction $f$ of
+# it, joined to a batch $B_L$ of the learner's own transitions, with the total size unchanged,
 #
 # $$
-# B_P = B_E \cup B_P .
+# B = B_E \cup B_L, \qquad |B_E| = f\,|B|, \quad |B_L| = (1 - f)\,|B| .
 # $$
+#
+# (The paper's Algorithm 1 writes this step as an update of its policy batch,
+# "$B_P = B_E \cup B_P$": the $B_P$ on the right is the batch drawn from the learner's replay
+# buffer, the one on the left the batch SAC trains on. All its runs use $f = 1/2$, Section 7.)
 #
 # The critic's targets (Eq. 1, or Eq. 11 in the toy) and the policy step (Eq. 15) then run on the
 # expert's states too, so the learner learns about the path without having to reach it first.
@@ -165,7 +169,7 @@ print(f"fastest to half of the expert: fraction {fastest}; highest final return:
 # %% [markdown]
 # **Look at fraction 1.** In this tabular toy, a batch of expert transitions only is not worse:
 # it is the fastest and ends highest (the last line above). The paper explains its MuJoCo
-# result with the missing "normalising force": without learner samples nothing lowers the
+# result with the missing "normalizing force": without learner samples nothing lowers the
 # critic's values on non-expert states, and with a neural network those values float up with
 # the expert's. A *table* does not generalise: a state the batch never holds keeps its initial
 # value, so the toy cannot show that failure. What the learner transitions still bring here

@@ -25,6 +25,10 @@
 #   \qquad \tilde a' \sim \pi(\cdot \mid s').
 # $$
 #
+# Here $Q_m$ is the critic the target reads (in the paper the smaller of two target critics,
+# $Q_m = \min_{i=1,2} Q_{\text{targ},i}$, Eq. 5; in the toy its one $Q$ table), $\alpha$ the entropy
+# weight, $\gamma$ the discount and $d = 1$ when the episode ends at $s'$.
+#
 # If the policy lags behind its critic, $\tilde a'$ is a poor action, the target is too low, the
 # critic learns values that are too low, and the policy gets weak signals in return. On an
 # expert transition we know a better action: the expert's next action $a'_E$.
@@ -123,9 +127,14 @@ v_kept = float(recipes.eqb_value_with_entropy(2.1, logp_expert, 1.3, logp_policy
 print(f"with the entropy terms: closed form {v_kept:.6f}, brute force {v_grid:.6f}")
 
 # %% [markdown]
-# Two properties make EQB safe to drop into any critic. The value is a *soft maximum*: never below
-# the better of the two actions and at most $\alpha \log 2$ above it. And it is computed with
-# `logaddexp`, so it stays exact where a literal $e^{Q/\alpha}$ overflows:
+# Two properties of the value itself. It is a *soft maximum*: never below the better of the two
+# actions and at most $\alpha \log 2$ above it. And it is computed with `logaddexp`, so it stays
+# exact where a literal $e^{Q/\alpha}$ overflows. Both are properties of one target value, not
+# a promise about a learner built on it: on Hopper the paper's EQB reaches 90% of the expert's
+# **deterministic return** (the true return of the policy playing its mean action, with no
+# sampling noise, averaged over the evaluation episodes) and does not stay there (the Hopper
+# table at the end of this notebook prints how often it does; notebook 6 prints its critic
+# loss).
 
 # %%
 q_e, q_pi = np.array([3.0, -1.0, 1e6, -1e6]), np.array([2.0, -1.0, 1e6 - 1.0, -1e6])
@@ -140,7 +149,7 @@ print(
 # ## The main slider: how fast the policy can follow its critic
 #
 # In the toy the policy is a separate softmax that climbs the critic with step size $\eta_\pi$
-# (Eq. 15). $\eta_\pi$ is the paper's "optimisation difficulty knob": a small $\eta_\pi$ is a policy
+# (Eq. 15). $\eta_\pi$ is the paper's "optimization difficulty knob": a small $\eta_\pi$ is a policy
 # that cannot keep up with its critic, like an actor network on a hard $Q$ surface. The slider is
 # logarithmic, from $10^{-4}$ to $10^{-1}$; the paper shows $10^{-2}, 10^{-3}, 10^{-4}$.
 #
@@ -249,10 +258,16 @@ print(
 )
 
 # %% [markdown]
-# The paper's Figure 2 runs 1000 iterations, and its text says that at the slow policy EQB
-# reaches the expert much sooner than ERB. The claims report (`python -m toytree claims`, its
-# committed output `results/toytree/claims.txt`) checks that on the toy's full grid; the box
-# quotes it.
+# The paper's Figure 2 draws the toy's grid (the text gives no iteration budget; the toy's full
+# grid, `ToyConfig`'s default, runs 1000 iterations), and its text (Section 6) says: "When the
+# policy is able to effectively maximize the Q function, the effect of EQB diminishes. On the
+# other hand, when the policy is unable to effectively maximize the Q function, EQB
+# significantly accelerates learning." It gives no iteration counts for the tree. The claims report
+# (`python -m toytree claims`, its committed output `results/toytree/claims.txt`) turns the
+# second sentence into claim (a), checked on the toy's full grid, and the first into claim (b);
+# the box quotes claim (a). Its rule uses **T90**, the first iteration at which a run's true
+# return reaches 90% of the expert's, and asks ERB to take at least 1.5 times as many
+# iterations as ERB+EQB.
 
 # %%
 from toytree.reproduction import parse_claims
@@ -265,17 +280,39 @@ course.paper_vs_toy(
 )
 
 # %% [markdown]
-# How to read the box: T90 is the number of iterations to 90% of the expert's return, and the
-# check asks ERB to take at least 1.5 times as many as ERB+EQB. Where the toy falls short of
-# that, EQB's gain shows instead in how high the curve is along the way (the area under the
-# curve, claim (b) of the same report, whose measured lines the next cell prints, and the
-# advantage printed above the box).
+# Where the toy falls short of the 1.5 times, EQB's gain shows instead in how high the curve is
+# along the way: the area under the curve, the mean return over the iterations as a share of the
+# expert's (AUC in the report). Claim (b) of the same report uses it; the next cell prints its
+# measured lines and sets them beside the slider's table above, which measures something else.
 
 # %%
 claim_b = next(c for c in claims.claims if c.key == "b")
 print(f"claim (b): {claim_b.statement} -> {'PASS' if claim_b.passed else 'FAIL'}")
 for line in claim_b.measured:
     print("  " + line)
+paper_etas = [eta for eta in ETAS if any(abs(eta - e) < 1e-12 for e in (1e-4, 1e-3, 1e-2))]
+print(
+    "\nThe two measures differ"
+    + (", and so do their verdicts" if claim_b.passed != shrinks else "")
+    + f". Claim (b): the lead in area over {ToyConfig().iterations} iterations at the paper's "
+    "three values of eta_pi. The slider's table: the lead in final "
+    f"return after {base.iterations} iterations at {len(ETAS)} values; at the paper's three it "
+    "is "
+    + ", ".join(f"{advantage[eta]:+.2f} ({eta:.0e})" for eta in paper_etas)
+    + f"; over all {len(ETAS)} it "
+    + (
+        "shrinks steadily."
+        if shrinks
+        else f"falls to its smallest at {smallest:.0e} and is {advantage[ETAS[-1]]:+.2f} at "
+        f"{ETAS[-1]:.0e}: it does not shrink steadily."
+    )
+)
+runner_up = max(abs(advantage[e]) for e in ETAS if e != largest)
+print(
+    "Both put the largest lead at the slowest policy: "
+    f"{largest == min(ETAS) and claim_b.passed} (the table's "
+    f"{advantage[largest]:+.2f}, {advantage[largest] / runner_up:.1f} times its next largest)."
+)
 
 # %% tags=["remove-cell"]
 # A self-check for whoever runs the notebook (left out of the book): redraw times, and the
@@ -299,9 +336,12 @@ print(f"{len(eta_panel.redraw_seconds)} redraws, slowest {max(eta_panel.redraw_s
 #
 # ## Which part of EQB does the work?
 #
-# EQB changes two things on expert rows: it values $s'$ with the expert's next action $a'_E$
-# whenever that is worth more, and its soft maximum adds up to $\alpha_E \log 2$ on top of the
-# larger value (at most $\log 2 \approx 0.69$ per step with $\alpha_E = 1$). Which one makes EQB
+# Write $\alpha_E$ for the $\alpha$ inside $V_{\text{EQB}}$, the temperature of the soft maximum on
+# expert rows: the toy uses $\alpha_E = \alpha = 1$, and the paper's MuJoCo runs set $\alpha_E = 1$
+# while SAC's own $\alpha$ is 0.2 (its Appendix B). EQB changes two things on expert rows: it
+# values $s'$ with the expert's next action $a'_E$ whenever that is worth more, and its soft
+# maximum adds up to $\alpha_E \log 2$ on top of the larger value (at most
+# $\log 2 \approx 0.69$ per step with $\alpha_E = 1$). Which one makes EQB
 # fast? `python -m toytree eqb-study` runs each ablation (one `ToyConfig` change each) at the
 # paper's grid, 1000 iterations and 5 seeds; the cell reads the committed results
 # (`results/toytree/eqb_study.csv`). "hard-max" keeps $a'_E$ without the bonus; "sac-plus-bonus"

@@ -74,7 +74,10 @@ print(
 #
 # Behaviour cloning, MaxEntIRL, ERB and ERB+EQB, 5 seeds each, with the paper's 20% shaky hands.
 # With the parent action the return is a Monte-Carlo estimate (100 episodes per evaluation).
-# $\eta_\pi = 10^{-2}$: this experiment is about covariate shift, not about a slow optimiser.
+# $\eta_\pi = 10^{-2}$: this experiment is about **covariate shift**, not about a slow optimiser.
+# Covariate shift is the gap between the states a policy was trained on and the states it meets
+# when it runs: BC trains on the expert's states only, and every slip takes it to a state the
+# expert never showed.
 
 # %%
 from IPython.display import HTML
@@ -101,6 +104,8 @@ HTML(table)
 # next cell checks that claim on the curves above, with the plateau measured as claim (d) of
 # `python -m toytree claims` measures it (the mean return over the last 10% of the iterations),
 # and prints what it finds: this course reports what the package measures, whichever way it goes.
+# It also runs the same check with a leaf that ends the episode, because the verdict depends on
+# that choice (the section "The paper vs this toy" below explains why).
 
 # %%
 from toytree.claims import plateau as plateau_of
@@ -110,6 +115,21 @@ for method, values in plateau.items():
     print(f"{method:10s} plateau {values.mean():.2f} +- {values.std():.2f}")
 holds = all(plateau["bc"].mean() < plateau[m].mean() for m in ("erb", "erb+eqb"))
 print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES NOT HOLD here")
+leaf_plateau = {
+    m: plateau_of(course_curves.curves(base.with_(absorbing_leaf=False), m, SEEDS)).mean()
+    for m in ("bc", "erb", "erb+eqb")
+}
+holds_terminal = all(leaf_plateau["bc"] < leaf_plateau[m] for m in ("erb", "erb+eqb"))
+print(
+    f"the plateaus above use absorbing_leaf={base.absorbing_leaf}; with a leaf that ends the "
+    f"episode instead: BC {leaf_plateau['bc']:.2f}, ERB {leaf_plateau['erb']:.2f}, ERB+EQB "
+    f"{leaf_plateau['erb+eqb']:.2f} -> " + ("HOLDS" if holds_terminal else "DOES NOT HOLD")
+)
+if base.absorbing_leaf and holds != holds_terminal:
+    print(
+        "so the verdict depends on the leaf: here the claim "
+        + ("holds only because the leaf is absorbing." if holds else "fails only with it.")
+    )
 
 # %% [markdown]
 # ## What each learner does off the path, and at the end of it
@@ -119,12 +139,15 @@ print("claim: BC plateaus below ERB and ERB+EQB ->", "HOLDS" if holds else "DOES
 # state, so its policy there is still uniform, $1/(b+1) \approx 0.09$; the IRL learners visit
 # such states in their own rollouts, as far down the path as their policies get. **At the last
 # path node** the expert takes the last leftmost action, into a leaf. Here the leaf is
-# *absorbing*, as in f-IRL's MuJoCo setup: the episode runs on to the time limit, the learner
+# *absorbing*, as in the MuJoCo setup of f-IRL (Ni et al., 2020, an inverse RL method that
+# matches the learner's state distribution to the expert's, whose code the paper builds its
+# MuJoCo runs on): the episode runs on to the time limit, the learner
 # stays at the leaf, and the leaf's learned reward (high: the expert's demonstration sits there
 # until the end) counts on every remaining step (`ToyConfig.absorbing_leaf`). The cell prints,
 # for each learner, how often it takes the leftmost action along the path, and at the off-path
 # children how many it has visited, how often it climbs back there, and at how many its critic
-# values climbing back above every other action.
+# values climbing back above every other action. BC has no critic (it fits its policy to the
+# expert's actions and nothing else), so it has no values to print.
 
 # %%
 iterations = base.iterations
@@ -133,22 +156,37 @@ last = shaky_tree.first_node[base.depth - 1]  # the path node just above the lea
 up = base.branching  # the climb-back action, with the parent action only
 if not base.parent_action:
     print("parent_action=False: no climb-back action exists, so only P(left | on the path) shows")
+climbs, prefer_counts = {}, {}
 for method in METHODS:
     snapshot = train(base, method, seed=0, snapshot_iterations=(iterations,)).snapshots[iterations]
     left = snapshot.policy(shaky_tree.first_node[: base.depth])[:, 0]
     print(f"{method:10s} P(left | on the path)        {np.round(left, 2)}")
     if not base.parent_action:
         continue
-    climb = snapshot.policy(off_path)[:, up]
+    climb = climbs[method] = snapshot.policy(off_path)[:, up]
+    if method == "bc":
+        print(f"{'':10s} P(climb back | off the path) {np.round(climb, 2)} (BC has no critic)")
+        continue
     q_off = snapshot.values("q", off_path)
     visited = int(np.isin(off_path, snapshot.nodes).sum())
-    prefers = int((q_off[:, up] > np.delete(q_off, up, axis=1).max(axis=1)).sum())
+    prefers = prefer_counts[method] = int(
+        (q_off[:, up] > np.delete(q_off, up, axis=1).max(axis=1)).sum()
+    )
     q_left, q_up = snapshot.values("q", [last])[0, [0, up]]
     print(
         f"{'':10s} P(climb back | off the path) {np.round(climb, 2)}\n"
         f"{'':10s} of these {len(off_path)} off-path children: visited {visited}, its critic "
         f"values climbing back above every other action at {prefers}\n"
         f"{'':10s} at the last path node: Q(left) {q_left:.2f}, Q(climb back) {q_up:.2f}"
+    )
+if base.parent_action:
+    irl_climb = np.concatenate([climbs["erb"], climbs["erb+eqb"]])
+    print(
+        f"\nERB's and ERB+EQB's policies climb back off the path with probability "
+        f"{irl_climb.min():.2f} to {irl_climb.max():.2f} "
+        f"(uniform: {1 / shaky_tree.n_actions:.2f}), while their critics value climbing back "
+        f"above every other action at {prefer_counts['erb']} and {prefer_counts['erb+eqb']} of "
+        f"the {len(off_path)} children."
     )
 
 # %% [markdown]
@@ -200,9 +238,12 @@ for name, config in (("absorbing leaf", base), ("terminal leaf", terminal)):
 #
 # At 0 there is no covariate shift: BC only has to copy six actions and does (the first line of
 # the table after the slider). Move right and watch two things: how fast BC's curve drops with
-# every slip it cannot recover from, and whether the IRL learners, which can learn the recovery,
-# lose less. The table after the slider has the final returns at every position, and how much
-# each method loses from the steadiest hands to the shakiest.
+# every slip it cannot recover from, and whether ERB and ERB+EQB lose less. If they do, do not
+# put it down to a learned recovery alone: their critics value climbing back, but their
+# policies climb back only a little more often than uniform (the last line of "What each
+# learner does off the path"), and at shaky 0.2 with a leaf that ends the episode ERB ends
+# below BC (the claim's cell). The table after the slider has the final returns at every
+# position, and how much each method loses from the steadiest hands to the shakiest.
 
 # %%
 import ipywidgets as widgets

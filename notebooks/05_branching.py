@@ -90,14 +90,21 @@ branching_panel
 #
 # The paper's claim: the recipes gain more over MaxEntIRL when $b$ is larger. Here is the gain
 # in final true return, and in the area under the curve (the mean return over all iterations,
-# which also rewards getting there sooner).
+# which also rewards getting there sooner), each judged by whether it grows with $b$; then the
+# iteration at which each method's mean curve first reaches half of the expert's return, and
+# where ERB+EQB is behind ERB.
 
 # %%
-gains, finals = {}, {}
+from toytree.levels import first_at_or_above
+
+gains, finals, areas, halfway = {}, {}, {}, {}
 for b in BRANCHINGS:
     runs = {m: course_curves.curves(branching_config(b), m, SEEDS) for m in METHODS}
     finals[b] = final = {m: c[:, -1].mean() for m, c in runs.items()}
-    area = {m: c.mean() for m, c in runs.items()}
+    areas[b] = area = {m: c.mean() for m, c in runs.items()}
+    halfway[b] = {
+        m: first_at_or_above(c.mean(0, keepdims=True), 0.5 * base.depth)[0] for m, c in runs.items()
+    }
     gains[b] = {m: final[m] - final["maxentirl"] for m in ("erb", "erb+eqb")}
     print(
         f"b = {b:2d}: final return "
@@ -113,6 +120,26 @@ for method in ("erb", "erb+eqb"):
         + ", ".join(f"{g:+.2f}" for g in by_b)
         + (" -> grows with b" if grows else " -> does not grow steadily with b")
     )
+    by_b = [areas[b][method] - areas[b]["maxentirl"] for b in BRANCHINGS]
+    grows = bool(np.all(np.diff(by_b) >= 0))
+    print(
+        f"{method}: gain in mean over iterations over maxentirl by b "
+        + ", ".join(f"{g:+.2f}" for g in by_b)
+        + (" -> grows with b" if grows else " -> does not grow steadily with b")
+    )
+for b in BRANCHINGS:
+    print(
+        f"b = {b:2d}: mean curve first at half of the expert's return at iteration "
+        + "  ".join(f"{m} {'never' if np.isnan(h) else f'{h:.0f}'}" for m, h in halfway[b].items())
+    )
+eqb_behind = [b for b in BRANCHINGS if areas[b]["erb+eqb"] < areas[b]["erb"]]
+print(
+    "ERB+EQB below ERB in mean over iterations at b = "
+    + (", ".join(str(b) for b in eqb_behind) or "none")
+    + "".join(
+        f"; at b = {b}: {areas[b]['erb+eqb']:.2f} against {areas[b]['erb']:.2f}" for b in eqb_behind
+    )
+)
 steps = list(zip(BRANCHINGS, BRANCHINGS[1:], strict=False))
 drops = {m: [finals[a][m] - finals[c][m] for a, c in steps] for m in METHODS}
 for method, values in drops.items():
@@ -129,6 +156,13 @@ print(
 )
 
 # %% [markdown]
+# At this $\eta_\pi = 10^{-3}$ EQB is no help at the larger branching factors: where the last
+# line above puts ERB+EQB below ERB in mean over iterations, its curve is the slower one (the
+# lines before it give the iterations to half of the expert's return). Notebook 3 measured
+# where EQB helps: most when the policy is slow, and $10^{-3}$ is not the slow end. Both recipes
+# still end above MaxEntIRL from $b = 3$ on, by more as $b$ grows; their gain in mean over
+# iterations grows up to $b = 10$ and then stops (the "gain in mean over iterations" lines).
+#
 # The claims report checks the same claim on the toy's full grid (1000 iterations, 5 seeds, three
 # policy learning rates), averaged over the learning rates; the box quotes its committed output
 # with the rate-by-rate gains.

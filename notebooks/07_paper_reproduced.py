@@ -95,9 +95,11 @@ print(f"read and drawn in {time.perf_counter() - start:.1f} s")
 # The numbers behind the figure, as the claims report measures them (`toytree.claims`, per
 # seed, gathered by `toytree.reproduction.tree_grid`): **T90**, the first iteration at 90% of
 # the expert's return (the paper's table metric; "> budget" when a seed never gets there), and
-# **AUC**, the area under the curve as a share of the expert's return. The paper's figure shows
-# ERB+EQB at or above ERB, and ERB above MaxEntIRL, most clearly at the slowest policy; the
-# sentences under the table check that order on our curves.
+# **AUC**, the area under the curve as a share of the expert's return. The paper's Section 6
+# says that ERB accelerates learning over MaxEntIRL and that EQB "significantly accelerates
+# learning" when the policy cannot keep up with its critic, its effect diminishing when it
+# can; the sentences under the table check the order that implies, ERB+EQB at or above ERB and
+# ERB above MaxEntIRL, on our curves.
 
 # %%
 from toytree.claims import MUCH_FASTER
@@ -203,7 +205,12 @@ display(
         f"The paper: BC plateaus below ERB and ERB+EQB. This toy (shaky {shaky_p:g}, eta_pi "
         f"{shaky_lr:g}): BC {plateaus['bc'].mean():.2f} against ERB "
         f"{plateaus['erb'].mean():.2f} and ERB+EQB {plateaus['erb+eqb'].mean():.2f}: "
-        + ("BC is below both on every seed, as in the paper." if bc_below else "not below both.")
+        + (
+            "BC is below both on every seed, as in the paper, with the absorbing leaf this "
+            "figure uses (the next cell shows what a leaf that ends the episode does)."
+            if bc_below
+            else "not below both."
+        )
     )
 )
 
@@ -240,12 +247,21 @@ leads = {
     )
     for m in ("erb", "erb+eqb")
 }
+sensitivity = (TOY_DIR / "sensitivity.txt").read_text().splitlines()
+terminal_row = next(line for line in sensitivity if "a leaf ends the episode" in line)
+terminal_d = terminal_row.split()[-1]  # the last column is claim (d)
 display(
     Markdown(
         "Lead over BC with a terminal leaf (iteration "
         f"{last}, seed 0) and with the absorbing leaf (plateau): "
         + "; ".join(f"{plots.LABELS[m]} {a:+.2f} and {b:+.2f}" for m, (a, b) in leads.items())
-        + "."
+        + ". Claim (d) (every BC seed below every ERB and every ERB+EQB seed) with a leaf "
+        f"that ends the episode, all seeds (`sensitivity.txt`): {terminal_d}. So the claim "
+        + (
+            "holds here because of the absorbing leaf."
+            if terminal_d == "FAIL"
+            else "holds here with either leaf."
+        )
     )
 )
 
@@ -385,10 +401,12 @@ else:
 # ## 4. MuJoCo: the Hopper table and curves
 #
 # Section 7 counts (Tables 3, 1 and 4, at 50, 70 and 90%), for MaxEntIRL alone, with ERB and
-# with ERB+EQB, the iterations until the deterministic return (averaged over seeds) reaches
-# each level (`mujoco_exp.report.LEVELS`) of the expert's return, which is the demonstrations'
-# average return (Table 2, "Average Demonstration Performance"); ours is too, with the
-# expert's return in a fresh deterministic evaluation printed beside it.
+# with ERB+EQB, the iterations until the **deterministic return** (the true return of the
+# policy playing its mean action, $\tanh \mu(s)$, with no sampling noise, over the evaluation
+# episodes; averaged over seeds) reaches each level (`mujoco_exp.report.LEVELS`) of the
+# expert's return, which is the demonstrations' average return (Table 2, "Average
+# Demonstration Performance"); ours is too, with the expert's return in a fresh deterministic
+# evaluation printed beside it.
 # `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (3 seeds x 60
 # iterations of each method; its README says how they were run, and
 # `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
@@ -399,7 +417,7 @@ else:
 # (`plot`); notebook 6 shows the full report of every study.
 
 # %%
-from mujoco_exp import figures, headline, studies
+from mujoco_exp import figures, headline, studies, variant_figures
 from mujoco_exp import report as mj
 
 HOPPER = MUJOCO_DIR / "Hopper-v5-fixed"
@@ -433,6 +451,36 @@ rows = [
     for g in hopper
 ]
 display(Markdown(reproduction.markdown_table(header, rows)))
+
+# %% [markdown]
+# The table's first column is the first iteration at which the *mean curve* (the mean over
+# seeds at each iteration) reaches the level; the seeds in brackets are each seed's own first
+# iteration. A mean curve can cross later than every one of its seeds: when the seeds cross at
+# different iterations and dip below again after, the mean is at the level only once enough of
+# them are high at the same iteration. The cell prints, for each method and level where that
+# happens, every seed's return (as a share of the expert's) from the first seed's crossing to
+# the mean's.
+
+# %%
+for g in hopper:
+    for level in mj.LEVELS:
+        firsts = [mj.first_reach(c, level * g.expert) for c in g.det]
+        mean_first = mj.first_reach(g.det.mean(0), level * g.expert)
+        if np.isnan(mean_first) or np.isnan(firsts).any() or mean_first <= max(firsts):
+            continue
+        print(
+            f"{headline.method_label(g)}, {level:.0%}: seeds first at "
+            + ", ".join(f"{f:.0f}" for f in firsts)
+            + f", the mean curve at {mean_first:.0f}"
+        )
+        for it in range(int(min(firsts)), int(mean_first) + 1):
+            shares = g.det[:, it - 1] / g.expert
+            print(
+                f"  iteration {it:2d}: seeds "
+                + ", ".join(f"{v:4.0%}" for v in shares)
+                + f"; mean {shares.mean():4.0%}"
+                + ("  <- the mean reaches the level" if shares.mean() >= level else "")
+            )
 
 # %% [markdown]
 # The paper against our runs, level by level: ERB+EQB's speed-up over MaxEntIRL
@@ -554,9 +602,13 @@ else:
 # after, and which part of EQB does what: each variant is one option of
 # `python -m mujoco_exp irl` (the study's README lists them and what the study found; notebook
 # 6 prints each variant's diagnostics). Below: the report's stability table
-# (`mujoco_exp.report.stability_table`), its diagnostics figure
-# (`mujoco_exp.figures.plot_diagnostics`), and where each queued run stands, from the folder's
-# contents.
+# (`mujoco_exp.report.stability_table`); two figures, the critic loss and the deterministic
+# return, each with one panel per group of variants that change the same part of EQB and the
+# paper's EQB in every panel as the reference (`mujoco_exp.variant_figures`; a run whose loss
+# leaves the scale of the others is clipped, marked with a triangle and labelled with its
+# largest value; the report's full six-panel diagnostics are
+# `results/mujoco/Hopper-v5-eqb-stability/report/Hopper-v5-diagnostics.png`); and where each
+# queued run stands, from the folder's contents.
 
 # %%
 STABILITY = MUJOCO_DIR / "Hopper-v5-eqb-stability"
@@ -565,7 +617,7 @@ with contextlib.chdir(ROOT):
 display(Markdown("\n".join(mj.stability_table(stability_groups))))
 stability_dir = figure_dir / "stability"
 stability_dir.mkdir()
-for figure in figures.plot_diagnostics(stability_groups, stability_dir):
+for figure in variant_figures.plot_variant_groups(stability_groups, stability_dir):
     display(Image(filename=str(figure)))
 queue = studies.queued_runs(STABILITY / "queue.txt")
 header = ["variant", "seed", "iterations queued", "iterations in metrics.csv", "status"]
@@ -707,8 +759,11 @@ summary = [
         "shaky hands",
         "BC plateaus below ERB and ERB+EQB",
         f"BC {plateaus['bc'].mean():.2f}, ERB {plateaus['erb'].mean():.2f}, "
-        f"ERB+EQB {plateaus['erb+eqb'].mean():.2f}",
-        "yes" if bc_below else "no",
+        f"ERB+EQB {plateaus['erb+eqb'].mean():.2f} with the absorbing leaf; claim (d) with a "
+        f"terminal leaf: {terminal_d}",
+        ("yes, because of the absorbing leaf" if terminal_d == "FAIL" else "yes")
+        if bc_below
+        else "no",
     ],
     [
         "Hopper table",

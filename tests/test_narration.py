@@ -13,6 +13,9 @@ quotes the sentence it checks. The curves come from ``toytree.course_curves``'s 
 from __future__ import annotations
 
 import csv
+import os
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -319,3 +322,186 @@ def test_notebook_6_a_frozen_reward_makes_eqb_as_fast_and_it_drifts_as_far():
     flat = [m for m, f in first.items() if np.isnan(f).any() and m != diverged]
     assert len(flat) == 5
     assert all(abs(loss_slope(x)) <= 0.01 for m in flat for x in groups[m].metrics["loss_q"])
+
+
+# ---- issue 32: the sentences a lecturer reads aloud (the notebooks and book/lecture.md) ----
+
+
+def test_notebook_1_and_the_lecture_dqn_walks_the_path_by_its_first_evaluation():
+    """Checks lecture.md (0-10 min): "with the true reward, DQN walks the whole path by its first
+    evaluation, at step 3000, at most 500 episodes of 6 steps" (notebook 1's DQN cell)."""
+    pytest.importorskip("stable_baselines3")
+    from toytree.off_the_shelf import dqn_true_reward_curve, learner_env_steps
+
+    config = ToyConfig(iterations=300)
+    dqn = dqn_true_reward_curve(config, steps=learner_env_steps(config), seed=0, evaluations=6)
+    assert dqn.steps[0] == 3000 and dqn.returns[0] >= config.depth, (dqn.steps, dqn.returns)
+    assert dqn.steps[0] // config.depth == 500
+
+
+def test_lecture_the_hopper_fraction_study_shows_one_failure_on_one_seed():
+    """Checks lecture.md (25-38 min): "Notebook 6's Hopper fraction study shows one such failure,
+    on one seed over 30 iterations: with expert rows only (fraction 1) the return ends at 0% of
+    the expert's and the critic loss explodes, while fractions 0.25 and 0.75 end at 32-33%. No
+    fraction reaches 50% in those 30 iterations, the 0.5 default is in the study's report rather
+    than in that cell"."""
+    import contextlib
+
+    from mujoco_exp.report import FINAL_WINDOW, load_groups
+
+    with contextlib.chdir(ROOT):
+        groups = load_groups([str(ROOT / "results" / "mujoco" / "Hopper-v5-erb-fraction")])
+    fraction = {g.method.split("@")[1].split()[0]: g for g in groups}
+    assert sorted(fraction) == ["0.25", "0.75", "1"]  # no 0.5 in the cell
+    end = {f: np.nanmean(g.det[:, -FINAL_WINDOW:]) / g.expert for f, g in fraction.items()}
+    loss = {f: float(np.nanmean(g.metrics["loss_q"][:, -1])) for f, g in fraction.items()}
+    for g in groups:
+        assert g.det.shape == (1, 30) and np.nanmax(g.det) < 0.5 * g.expert, g.method
+    assert round(100 * end["1"]) == 0 and loss["1"] > 1e6 * max(loss["0.25"], loss["0.75"])
+    assert all(0.315 <= end[f] < 0.335 for f in ("0.25", "0.75")), end
+    report = ROOT / "results" / "mujoco" / "Hopper-v5-erb-fraction" / "report" / "report.md"
+    assert "| maxentirl/erb [r(s) mlp] |" in report.read_text()  # the 0.5 default
+
+
+def test_lecture_closed_form_and_grid_agree_within_2e_6_not_to_every_printed_digit():
+    """Checks lecture.md (38-53 min): "closed form and grid agree within 2e-6, the largest gap its
+    last line prints: on the printed digits one weight differs in its fifth decimal and one value
+    in its sixth" (notebook 3's brute-force cell, the same four rows)."""
+    from toytree import meta_policy, recipes
+
+    rows = [(1.3, 2.1, 1.0), (0.0, -3.0, 0.2), (5.0, 5.0, 1.0), (-2.0, 4.0, 2.5)]
+    gaps, w_differ, v_differ = [], 0, 0
+    for q_policy, q_expert, alpha in rows:
+        w_grid, v_grid = meta_policy.brute_force_meta_value(q_policy, q_expert, alpha)
+        w = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
+        v = float(recipes.eqb_value(q_expert, q_policy, alpha))
+        gaps.append(abs(v - v_grid))
+        w_differ += f"{w:.5f}" != f"{w_grid:.5f}"
+        v_differ += f"{v:.6f}" != f"{v_grid:.6f}"
+    assert max(gaps) < 2e-6 and (w_differ, v_differ) == (1, 1), (gaps, w_differ, v_differ)
+
+
+def test_notebook_3_the_final_return_lead_does_not_shrink_steadily_while_claim_b_does():
+    """Checks notebook 3's cell under claim (b) and lecture.md (38-53 min): the lead in final
+    return "does not [shrink] steadily: it is smallest at 10^-3 and grows a little after";
+    "claim (b) measures the lead in area ... where it does shrink. Both put the largest lead at
+    the slowest policy"."""
+    from toytree.reproduction import parse_claims
+
+    base = ToyConfig(iterations=300)
+    advantage = [
+        final(base.with_(policy_lr=eta), "erb+eqb") - final(base.with_(policy_lr=eta), "erb")
+        for eta in ETAS
+    ]
+    assert int(np.argmax(advantage)) == 0 and ETAS[int(np.argmin(advantage))] == 1e-3
+    assert advantage[-1] > min(advantage) and advantage[-1] < 0.5 * advantage[0]
+    claims = parse_claims((ROOT / "results" / "toytree" / "claims.txt").read_text())
+    claim_b = next(c for c in claims.claims if c.key == "b")
+    assert claim_b.passed and "0.0001: 0.081" in claim_b.measured[0]
+
+
+def test_notebook_3_on_hopper_the_paper_s_eqb_reaches_90_and_does_not_stay():
+    """Checks notebook 3's soft-maximum cell: "on Hopper the paper's EQB reaches 90% of the expert
+    and does not stay there"."""
+    import contextlib
+
+    from mujoco_exp.report import first_reach, load_groups, stays_fraction
+
+    with contextlib.chdir(ROOT):
+        groups = load_groups([str(ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability")])
+    paper = next(g for g in groups if g.method == "maxentirl/erb+eqb")
+    level = 0.9 * paper.expert
+    assert not np.isnan([first_reach(c, level) for c in paper.det]).any()
+    assert all(stays_fraction(c, level) < 0.6 for c in paper.det)
+
+
+def test_notebook_4_the_claim_holds_because_of_the_absorbing_leaf():
+    """Checks notebook 4's claim cell, its slider text and lecture.md (58-70 min): "with a leaf
+    that ends the episode the claim does not hold, so here it holds because of the absorbing
+    leaf"; "at shaky 0.2 with a leaf that ends the episode ERB ends below BC"."""
+    terminal = SHAKY.with_(absorbing_leaf=False)
+    for config, holds in ((SHAKY, True), (terminal, False)):
+        plateaus = {m: plateau(curves(config, m)).mean() for m in ("bc", "erb", "erb+eqb")}
+        assert (plateaus["bc"] < min(plateaus["erb"], plateaus["erb+eqb"])) == holds, plateaus
+    assert plateau(curves(terminal, "erb")).mean() < plateau(curves(terminal, "bc")).mean()
+
+
+def test_notebook_4_irl_policies_climb_back_only_a_little_more_often_than_uniform():
+    """Checks notebook 4: "their critics value climbing back, but their policies climb back only
+    a little more often than uniform"; lecture.md: "ERB's and ERB+EQB's are not much higher"."""
+    tree = TreeMDP(branching=10, depth=6, shaky=0.2, parent_action=True)
+    off_path, up = tree.first_node[1 : tree.depth] + 1, tree.branching
+    for method in ("erb", "erb+eqb"):
+        snapshot = snapshots(SHAKY, method, (SHAKY.iterations,))[SHAKY.iterations]
+        climb = snapshot.policy(off_path)[:, up]
+        assert climb.min() > 1 / tree.n_actions - 0.01 and climb.max() < 0.35, (method, climb)
+
+
+def test_notebook_5_erb_eqb_is_the_slower_recipe_at_the_larger_branching_factors():
+    """Checks notebook 5 and lecture.md (70-78 min): "at this eta_pi = 10^-3 ERB+EQB is the slower
+    of the two recipes at b = 10 and 15 (below ERB in mean over iterations, and later to half of
+    the expert's return)"; "Both recipes still end above MaxEntIRL from b = 3 on, by
+    more as b grows; their gain in mean over iterations grows up to b = 10 and then stops";
+    "ERB hardly changes between b = 5 and b = 15 while MaxEntIRL collapses"."""
+    base = ToyConfig(iterations=300)
+    branchings = [2, 3, 5, 10, 15]
+    runs = {
+        b: {m: curves(base.with_(branching=b), m) for m in ("maxentirl", "erb", "erb+eqb")}
+        for b in branchings
+    }
+    area = {b: {m: c.mean() for m, c in r.items()} for b, r in runs.items()}
+    behind = [b for b in branchings if area[b]["erb+eqb"] < area[b]["erb"]]
+    assert behind == [10, 15], behind
+    for b in (10, 15):
+        half = {
+            m: first_at_or_above(runs[b][m].mean(0, keepdims=True), 0.5 * base.depth)[0]
+            for m in ("erb", "erb+eqb")
+        }
+        assert half["erb+eqb"] > half["erb"], (b, half)
+    for method in ("erb", "erb+eqb"):
+        end = [
+            runs[b][method][:, -1].mean() - runs[b]["maxentirl"][:, -1].mean() for b in branchings
+        ]
+        assert all(g > 0 for g in end[1:]) and np.all(np.diff(end) >= 0), (method, end)
+        gain = [area[b][method] - area[b]["maxentirl"] for b in branchings]
+        assert np.all(np.diff(gain[:4]) > 0) and gain[4] < gain[3], (method, gain)
+    finals = {b: {m: c[:, -1].mean() for m, c in r.items()} for b, r in runs.items()}
+    assert abs(finals[5]["erb"] - finals[15]["erb"]) < 0.2
+    assert finals[5]["maxentirl"] - finals[15]["maxentirl"] > 1.5
+
+
+PAPER_SOURCE = Path(os.environ.get("PAPER_SOURCE", ROOT.parent / "shared" / "paper"))
+# A quotation the course attributes to the paper: straight after "the paper's", "says:",
+# "writes", "Table N (" / "Figure N (", or "the missing".
+QUOTED = re.compile(
+    r"(?:paper's|paper says|says:|writes|(?:Table|Figure) \d+ \(|the missing)\s*\"([^\"]{3,600})\"",
+    re.I,
+)
+
+
+def _words(text: str) -> str:
+    """Lower-case words only: LaTeX commands, markup and punctuation dropped."""
+    return re.sub(r"[^a-z0-9]+", " ", re.sub(r"\\[a-zA-Z]+", " ", text).lower()).strip()
+
+
+def test_every_quotation_of_the_paper_is_word_for_word_the_paper_s():
+    """Checks each sentence that quotes the paper in the notebooks, the book and the READMEs:
+    the quoted words are the paper's, in its spelling (notebook 3 quotes Section 6's
+    "significantly accelerates learning", not a paraphrase)."""
+    files = sorted(PAPER_SOURCE.glob("*.t*")) if PAPER_SOURCE.is_dir() else []
+    if not files:
+        pytest.skip(f"the paper's LaTeX source is not at {PAPER_SOURCE} (set PAPER_SOURCE)")
+    paper_words = _words("\n".join(f.read_text(errors="replace") for f in files))
+    found = {}
+    sources = sorted((ROOT / "notebooks").glob("0*.py")) + sorted((ROOT / "book").glob("*.md"))
+    sources += [ROOT / "README.md", *sorted(ROOT.glob("*/README.md"))]
+    for path in sources:
+        text = path.read_text()
+        if path.suffix == ".py":  # the markdown cells: comment lines
+            text = "\n".join(line[2:] for line in text.splitlines() if line.startswith("# "))
+        for quote in QUOTED.findall(re.sub(r"\s*\n\s*", " ", text)):
+            found.setdefault(path.relative_to(ROOT).as_posix(), []).append(quote)
+    misquoted = [(f, q) for f, qs in found.items() for q in qs if _words(q) not in paper_words]
+    assert not misquoted, misquoted
+    assert any("significantly accelerates learning" in q for q in found["notebooks/03_eqb.py"])
+    assert "normalizing force" in found["notebooks/02_erb.py"]

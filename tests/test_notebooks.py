@@ -19,6 +19,7 @@ from course_build import ROOT
 from nbclient import NotebookClient
 
 from toytree import TreeMDP, expert_return, learning_curves, recipes, train
+from toytree.levels import first_at_or_above
 
 NOTEBOOKS = ROOT / "notebooks"
 NAMES = sorted(path.stem for path in NOTEBOOKS.glob("0*.py"))
@@ -61,11 +62,17 @@ PROBES = {
         "shaky": "SHAKY",
         "plateau": "{m: v.tolist() for m, v in plateau.items()}",
         "holds": "holds",
+        "leaf_plateau": "{m: float(v) for m, v in leaf_plateau.items()}",
+        "holds_terminal": "holds_terminal",
+        "climbs": "{m: v.tolist() for m, v in climbs.items()}",
     },
     "05_branching": {
         "gains": "{str(b): g for b, g in gains.items()}",
         "config": "dataclasses.asdict(base)",
         "seeds": "SEEDS",
+        "areas": "{str(b): a for b, a in areas.items()}",
+        "halfway": "{str(b): {m: float(h) for m, h in v.items()} for b, v in halfway.items()}",
+        "eqb_behind": "eqb_behind",
     },
     "06_mujoco": {
         "shared": "[mujoco_exp.sac.bootstrapped_target is recipes.bootstrapped_target,"
@@ -249,6 +256,20 @@ def test_notebook_4_shaky_hands_slip_rate_and_curves():
         np.testing.assert_allclose(values, curves[:, -tail:].mean(axis=1), rtol=1e-12)
     means = {m: np.mean(v) for m, v in probe["plateau"].items()}
     assert probe["holds"] == (means["bc"] < min(means["erb"], means["erb+eqb"]))
+    # the claim's second line: the same check with a leaf that ends the episode
+    terminal = base.with_(absorbing_leaf=False)
+    for method, value in probe["leaf_plateau"].items():
+        curves = learning_curves(terminal, method, range(probe["seeds"]))
+        tail = max(1, round(0.1 * curves.shape[1]))
+        assert value == pytest.approx(curves[:, -tail:].mean(), rel=1e-12)
+    leaf = probe["leaf_plateau"]
+    assert probe["holds_terminal"] == (leaf["bc"] < min(leaf["erb"], leaf["erb+eqb"]))
+    # "P(climb back | off the path)": the package's policy at seed 0's last iteration
+    off_path = tree.first_node[1 : base.depth] + 1
+    for method, climb in probe["climbs"].items():
+        snapshot = train(base, method, seed=0, snapshot_iterations=(base.iterations,))
+        policy = snapshot.snapshots[base.iterations].policy(off_path)[:, base.branching]
+        np.testing.assert_allclose(climb, policy, rtol=1e-12)
 
 
 def test_notebook_4_try_this_2_solution_says_what_its_curves_show():
@@ -283,6 +304,18 @@ def test_notebook_5_gains_are_the_package_s():
         assert gains["erb"] == pytest.approx(
             final["erb"] - final["maxentirl"], rel=1e-12, abs=1e-12
         )
+    # the mean over iterations, the first iteration of the mean curve at half of the expert's,
+    # and the branching factors where ERB+EQB is below ERB, as the package computes them
+    for b, areas in probe["areas"].items():
+        config = base.with_(branching=int(b))
+        runs = {m: learning_curves(config, m, range(probe["seeds"])) for m in areas}
+        for method, curves in runs.items():
+            assert areas[method] == pytest.approx(curves.mean(), rel=1e-12)
+            half = first_at_or_above(curves.mean(0, keepdims=True), 0.5 * base.depth)[0]
+            shown = probe["halfway"][b][method]
+            assert (np.isnan(half) and np.isnan(shown)) or half == shown
+    behind = [int(b) for b, a in probe["areas"].items() if a["erb+eqb"] < a["erb"]]
+    assert probe["eqb_behind"] == behind
 
 
 def test_notebook_6_uses_the_shared_recipes_and_runs_the_live_loop():
