@@ -85,6 +85,16 @@ def content_hash(arrays: Mapping[str, np.ndarray]) -> str:
     return digest.hexdigest()
 
 
+def same_stream(rng_state: dict[str, Any], seed: int, stream: int) -> bool:
+    """Whether a numpy PCG64 generator's ``bit_generator.state`` comes from
+    ``default_rng([seed, stream])``: its increment is fixed by the seed and stays as it draws,
+    so even a checkpoint that carries no identity tells which seed made it."""
+    fresh = np.random.default_rng([seed, stream]).bit_generator.state
+    return rng_state.get("bit_generator") == fresh["bit_generator"] and (
+        rng_state["state"]["inc"] == fresh["state"]["inc"]
+    )
+
+
 def differences(
     old: Mapping[str, Any],
     new: Mapping[str, Any],

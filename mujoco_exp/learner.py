@@ -14,7 +14,9 @@ from mujoco_exp.bounds import check_memory
 from mujoco_exp.buffer import ReplayBuffer
 from mujoco_exp.config import SACConfig
 from mujoco_exp.envs import STREAM_TRAIN, dims, episode_seed, make_env
+from mujoco_exp.integrity import same_stream
 from mujoco_exp.sac import SAC, UpdateInfo
+from toytree.errors import UserError
 
 BatchFn = Callable[[], dict[str, torch.Tensor]]
 
@@ -90,6 +92,13 @@ class Learner:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        """Continue from ``state``; refuses (``UserError``) the state of another seed's run,
+        even from a checkpoint too old to carry its run's identity (``mujoco_exp.integrity``)."""
+        if not same_stream(state["rng"], self.config.seed, STREAM_TRAIN):
+            raise UserError(
+                f"the checkpoint holds the random stream of another seed than {self.config.seed}"
+                " (it is another run's); nothing was changed"
+            )
         self.sac.load_state_dict(state["sac"])
         self.buffer.load_state_dict(state["buffer"])
         self.rng.bit_generator.state = state["rng"]

@@ -266,6 +266,8 @@ class RunDir:
         else:
             try:
                 restore(state[key])
+            except UserError as e:  # a check of the restoring code: another seed's stream
+                raise UserError(f"checkpoint {self.checkpoint}: {e}") from None
             except (KeyError, RuntimeError, ValueError, TypeError) as e:
                 raise UserError(
                     f"checkpoint {self.checkpoint} does not fit this run ({type(e).__name__}: "

@@ -86,6 +86,11 @@ def test_foreign_inputs_are_refused_and_nothing_is_written(folder, tmp_path):
         other_command(run_dir)
         strip_identity(run_dir / "checkpoint.pt")
 
+    def old_other_seed(run_dir: Path) -> None:  # older code: the seed is in the rng's state
+        (run_dir / "identity.json").unlink()
+        other_seed(run_dir)
+        strip_identity(run_dir / "checkpoint.pt")
+
     def no_identity(run_dir: Path) -> None:
         strip_identity(run_dir / "checkpoint.pt")
 
@@ -98,6 +103,7 @@ def test_foreign_inputs_are_refused_and_nothing_is_written(folder, tmp_path):
         (other_seed, "belongs to another run (differs in: seed 1, this run's 0)"),
         (other_command, "was written by 'expert', not by 'irl'; nothing was changed"),
         (old_other_command, "was written by another command (it holds no 'irl' state)"),
+        (old_other_seed, "holds the random stream of another seed than 0 (it is another run's)"),
         (no_identity, "carries no identity, so it is not this run's"),
         (other_config, "belongs to another run (differs in: config lr)"),
     ]
