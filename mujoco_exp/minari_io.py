@@ -113,8 +113,13 @@ def export_minari(demos_path: str, dataset_id: str) -> str:
                 ],
             )
             dataset.storage.update_metadata({METADATA_KEY: meta})
-    except BaseException:
+    except BaseException as e:
         shutil.rmtree(get_dataset_path(dataset_id), ignore_errors=True)  # no half dataset
+        if isinstance(e, OSError):  # a full disk, a read-only MINARI_DATASETS_PATH (h5py too)
+            raise UserError(
+                f"cannot write the Minari dataset {dataset_id}: {e.strerror or e}; "
+                "nothing of it is left"
+            ) from None
         raise
     return str(get_dataset_path(dataset_id))
 

@@ -323,3 +323,19 @@ def test_a_full_disk_is_one_line_and_leaves_the_run_whole(folder, small_disk):
     assert "No space left on device; the old file is kept" in done.stderr
     assert snapshot(run_dir) == before
     assert not list(run_dir.rglob("*.tmp"))
+
+
+def test_a_full_disk_during_a_minari_export_leaves_no_half_dataset(folder, small_disk):
+    fill(small_disk)
+    argv = ["demos", "--from-demos", str(folder / "demos.npz"), "--export-minari"]
+    done = subprocess.run(
+        [sys.executable, "-m", "mujoco_exp", *argv, "mujoco_exp/full-disk/expert-v0"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env={**os.environ, "MINARI_DATASETS_PATH": str(small_disk / "minari")},
+    )
+    assert_one_error_line(done, "cannot write the Minari dataset mujoco_exp/full-disk/expert-v0")
+    assert "nothing of it is left" in done.stderr
+    assert not list((small_disk / "minari").rglob("*.hdf5"))
