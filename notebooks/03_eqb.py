@@ -258,8 +258,9 @@ print(
 )
 
 # %% [markdown]
-# The paper's Figure 2 draws the toy's grid (the text gives no iteration budget; the toy's full
-# grid, `ToyConfig`'s default, runs 1000 iterations), and its text (Section 6) says: "When the
+# The paper's Figure 2 draws the tree's grid of branching factors and policy learning rates (the
+# text gives no iteration budget; our full grid, `ToyConfig`'s default, runs 1000 iterations),
+# and its text (Section 6) says: "When the
 # policy is able to effectively maximize the Q function, the effect of EQB diminishes. On the
 # other hand, when the policy is unable to effectively maximize the Q function, EQB
 # significantly accelerates learning." It gives no iteration counts for the tree. The claims report

@@ -100,12 +100,16 @@ HTML(table)
 # %% [markdown]
 # ## Does the paper's claim hold here?
 #
-# The paper's Figure 1 (right) shows BC plateauing below ERB and ERB+EQB under shaky hands. The
-# next cell checks that claim on the curves above, with the plateau measured as claim (d) of
-# `python -m toytree claims` measures it (the mean return over the last 10% of the iterations),
-# and prints what it finds: this course reports what the package measures, whichever way it goes.
-# It also runs the same check with a leaf that ends the episode, because the verdict depends on
-# that choice (the section "The paper vs this toy" below explains why).
+# The paper's Figure 1 (right) draws BC, MaxEntIRL, ERB and EQB under shaky hands, and its text
+# (Section 4.1) says: "BC suffers from covariate shift, as it is unable to recover after
+# stochastic perturbations have led it to off-expert-distribution states, while dynamics-aware
+# ERB is able to recover to the expert path and converge to higher returns". Claim (d) of
+# `python -m toytree claims` turns that into: BC plateaus below ERB and ERB+EQB, the plateau
+# being the mean return over the last 10% of the iterations. The next cell checks it on the
+# curves above and prints what it finds: this course reports what the package measures,
+# whichever way it goes. It also runs the same check with a leaf that ends the episode, because
+# the verdict depends on that choice (the section "The paper vs this toy" below explains why),
+# and the cell after it asks whether the IRL learners do "recover to the expert path".
 
 # %%
 from toytree.claims import plateau as plateau_of

@@ -182,10 +182,14 @@ else:
 #
 # Section 4.1: the learner's hands are shaky (with some probability its action is replaced by
 # a random one) and an extra action climbs back to the parent, so a learner knocked off the
-# path can recover; the expert's demonstration stays clean. The paper's claim: BC plateaus
-# below ERB and ERB+EQB. The curves are the `shaky` experiment of the same curves.csv, drawn
-# with `toytree.plots.shaky_figure` (the committed `shaky_hands.png`); the plateau is claim
-# (d)'s, `toytree.claims.plateau`. Notebook 4 explains the experiment with a slider.
+# path can recover; the expert's demonstration stays clean. The paper's text says: "BC suffers
+# from covariate shift, as it is unable to recover after stochastic perturbations have led it
+# to off-expert-distribution states, while dynamics-aware ERB is able to recover to the expert
+# path and converge to higher returns"; the claims report checks it as claim (d), BC
+# plateauing below ERB and ERB+EQB. The curves are the `shaky` experiment of the same
+# curves.csv, drawn with `toytree.plots.shaky_figure` (the committed `shaky_hands.png`); the
+# plateau is claim (d)'s, `toytree.claims.plateau`. Notebook 4 explains the experiment with a
+# slider, and measures how far the IRL learners' policies do recover to the path.
 
 # %%
 from toytree.claims import PLATEAU_FRACTION, plateau
