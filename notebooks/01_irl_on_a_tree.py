@@ -16,13 +16,6 @@
 # %% [markdown]
 # # 1. Inverse RL on a tree
 #
-# The paper's toy problem (Section 6) is a tree. Every episode starts at the root and walks down
-# one branch per step; the reward is given only for the **leftmost** action on the **leftmost**
-# path. The expert always goes left. A learner that explores at random walks the whole path once
-# in $b^{d}$ episodes (a million on the paper's tree; a cell below counts them). Whether that is
-# what makes the inner RL loop of inverse RL slow here is a question this notebook measures at
-# its end.
-#
 # Inverse RL learns a reward from an expert's demonstrations, and a policy that is good under
 # that reward. The inverse RL method this course starts from is **MaxEntIRL** (maximum-entropy
 # inverse RL, Ziebart et al., 2008): it assumes the expert is soft-optimal (it maximises
@@ -33,6 +26,13 @@
 # replay buffer of past transitions, and a separate policy (the actor) that climbs the critic,
 # both with an entropy bonus weighted by $\alpha$. The toy's learner below does the same with
 # tables.
+#
+# The paper's toy problem (Section 6) is a tree. Every episode starts at the root and walks down
+# one branch per step; the reward is given only for the **leftmost** action on the **leftmost**
+# path. The expert always goes left. A learner that explores at random walks the whole path once
+# in $b^{d}$ episodes ($b$ actions at each node, $d$ decisions: a million on the paper's tree,
+# $b = 10$ and $d = 6$; a cell below counts them). Whether that is what makes the inner RL loop
+# of inverse RL slow here is a question this notebook measures at its end.
 #
 # In this notebook: the tree as an environment, the expert's demonstration, the two loops of
 # MaxEntIRL and the tabular learner, and a picture of the tree coloured by what the learner
