@@ -111,7 +111,10 @@ def setting_tags(config: dict) -> list[str]:
 def method_name(config: dict) -> str:
     """objective/bootstrap, then every option that differs from the paper's method: ``@F``
     for an ERB fraction, ``[...]`` for EQB ablations, then the ``setting_tags``."""
-    name = f"{config['objective']}/{config['bootstrap']}"
+    # SQIL learns no reward, so its objective names nothing.
+    name = (
+        "sqil" if config["bootstrap"] == "sqil" else f"{config['objective']}/{config['bootstrap']}"
+    )
     if config["bootstrap"] != "none" and config["expert_fraction"] != 0.5:
         name += f"@{config['expert_fraction']:g}"
     changes = []
@@ -122,6 +125,15 @@ def method_name(config: dict) -> str:
             changes.append(f"alpha_E={config['alpha_expert']:g}")
         if config.get("eqb_without_next_action"):
             changes.append("no a'_E")
+        if config.get("eqb_anneal", 0):
+            changes.append(f"EQB annealed over {config['eqb_anneal']}")
+        if config.get("actor_alpha_expert"):
+            changes.append("actor alpha_E")
+    if config.get("expert_fraction_decay", 0):
+        final, decay = config["expert_fraction_final"], config["expert_fraction_decay"]
+        changes.append(f"fraction to {final:g} over {decay}")
+    if config.get("actor_rows", "all") != "all":
+        changes.append(f"actor on {config['actor_rows']} rows")
     changes += setting_tags(config)
     return name + (f" [{', '.join(changes)}]" if changes else "")
 
@@ -242,7 +254,8 @@ def crossing_interval(det: np.ndarray, level: float) -> tuple[float, float]:
 def baseline_of(g: Group, groups: list[Group]) -> Group | None:
     """The group of the same env, objective and setting without bootstrapping (MaxEntIRL or
     f-IRL alone), the reference of speed-ups and probabilities of improvement."""
-    objective = g.method.split("/")[0]
+    # SQIL is measured against MaxEntIRL, the IRL loop it does without.
+    objective = "maxentirl" if g.bootstrap == "sqil" else g.method.split("/")[0]
     return next(
         (
             b

@@ -188,6 +188,19 @@ def study_status(root: Path) -> list[Study]:
     return studies
 
 
+def holds_irl_runs(folder: Path) -> bool:
+    """Whether ``folder`` holds an IRL run with a finished iteration (a study of transfer runs
+    alone, ``mujoco_exp.transfer``, holds none)."""
+    for config in Path(folder).rglob("config.json"):
+        try:
+            kind = json.loads(config.read_text()).get("kind")
+        except (OSError, ValueError, AttributeError):
+            continue
+        if kind == "irl" and metrics_rows(config.parent) > 0:
+            return True
+    return False
+
+
 def committed_seconds(folder: Path) -> tuple[float, int, int]:
     """(seconds, iterations, runs): the wall time the runs under ``folder`` recorded for their
     iterations (metrics.csv's ``iteration_s``, one core each), summed."""

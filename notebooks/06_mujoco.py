@@ -107,7 +107,7 @@ shipped = ROOT / "results" / "mujoco"
 studies = [
     readme.parent
     for readme in sorted(shipped.glob("*/README.md"))
-    if any(readme.parent.glob("**/metrics.csv"))
+    if mj_studies.holds_irl_runs(readme.parent)  # transfer studies: their own section below
 ]
 for study in studies:  # one report per study: each folder is one experiment
     title = (study / "README.md").read_text().splitlines()[0].lstrip("# ")
@@ -317,6 +317,43 @@ if stability:
 # diagnostics (critic loss, TD errors on expert and learner rows, Q, the EQB bonus actually
 # added and the learned reward's contrast between expert and learner states) is the report's
 # `Hopper-v5-diagnostics.png`, drawn above with the study's report.
+
+# %% [markdown]
+# ## What the learned reward is worth
+#
+# What inverse RL is for is the reward, one that trains a fresh agent. The runs above measure
+# the *policy* that the IRL loop trains, and on Hopper ERB+EQB's policy reaches the expert
+# before its learned reward has changed much. `Hopper-v5-reward` measures the reward itself, two
+# ways (its README says why and what each can and cannot tell):
+#
+# - **reward transfer**: a fresh SAC (f-IRL's settings, no demonstrations, no ERB or EQB)
+#   trained for 200k steps on a frozen snapshot of an IRL run's r(s), after 10 or 60 reward
+#   updates, and evaluated on the task's true reward, beside the same SAC on the true reward;
+# - **correlations**: how each snapshot's r(s) ranks a fixed set of states (the expert's, a
+#   random policy's, a middling policy's) against the reward the task paid on arriving there.
+#
+# SQIL (Reddy et al., 2019) sits beside them: the same half-expert batches with reward 1 on
+# expert rows and 0 on learner rows, and no reward learning at all. The cell prints what is
+# committed so far.
+
+# %%
+from mujoco_exp.reward_quality import quality_table
+from mujoco_exp.transfer import transfer_report
+
+reward_study = shipped / "Hopper-v5-reward"
+with contextlib.chdir(ROOT):
+    transfer_text = transfer_report([str(reward_study)], tempfile.mkdtemp(prefix="transfer-"), None)
+    snapshots_at = shipped / "Hopper-v5-fixed"
+    quality = (
+        quality_table([str(snapshots_at)], str(reward_study / "states.npz"))
+        if any(snapshots_at.rglob("reward/iter*.pt"))
+        else []
+    )
+display(
+    Markdown(transfer_text or "No transfer run is committed yet (`Hopper-v5-reward/queue.txt`).")
+)
+if quality:
+    display(Markdown("Correlations of r(s) with the task's reward:\n\n" + "\n".join(quality)))
 
 # %% [markdown]
 # ## A short live run

@@ -473,3 +473,18 @@ def test_actor_variants_with_neutral_values_change_nothing(demos, tmp_path):
     b.update(neutral)
     for p, q in zip(a.actor.parameters(), b.actor.parameters(), strict=True):
         assert torch.equal(p, q)
+
+
+def test_method_names_of_sqil_and_the_second_round_variants(demos, tmp_path):
+    from mujoco_exp.report import method_name
+
+    def name(**kw) -> str:
+        config = tiny(demos, tmp_path, **kw)
+        return method_name({"kind": "irl", **dataclasses.asdict(config)})
+
+    assert name(bootstrap="sqil") == "sqil"
+    assert name(bootstrap="erb", actor_rows="learner") == "maxentirl/erb [actor on learner rows]"
+    assert name(bootstrap="erb+eqb", eqb_anneal=20) == "maxentirl/erb+eqb [EQB annealed over 20]"
+    assert name(bootstrap="erb+eqb", actor_alpha_expert=True) == "maxentirl/erb+eqb [actor alpha_E]"
+    decayed = name(bootstrap="erb+eqb", expert_fraction_final=0.05, expert_fraction_decay=20)
+    assert decayed == "maxentirl/erb+eqb [fraction to 0.05 over 20]"
