@@ -455,6 +455,48 @@ else:
 # (`results/mujoco/Hopper-v5-eqb-stability/README.md`) says what the two disagree on, with
 # these numbers.
 #
+# ## What EQB accelerates on Hopper: the policy, or the reward?
+#
+# Inverse RL is meant to learn a *reward*. ERB+EQB's policy on Hopper reaches the expert within
+# a few iterations, but its reward can be judged only apart from that policy: by training a
+# fresh SAC on a frozen snapshot of it, with no demonstrations and neither recipe
+# (`results/mujoco/Hopper-v5-reward/`, notebook 6 has the study). The cell prints, for each
+# committed transfer run, the IRL run's own policy at the snapshot's iteration beside what the
+# fresh SAC reaches on that reward.
+
+# %%
+import csv
+
+from mujoco_exp.transfer import shipped_expert_return, transfer_results
+
+transfer_rows = []
+reward_dir = course.repo_root() / "results" / "mujoco" / "Hopper-v5-reward"
+headline_dir = course.repo_root() / "results" / "mujoco" / "Hopper-v5-fixed"
+if reward_dir.exists():
+    expert = shipped_expert_return("Hopper-v5")
+    for r in transfer_results(reward_dir):
+        if r.method is None:
+            continue
+        bootstrap = r.method.split("/")[1]
+        with open(headline_dir / bootstrap / f"seed{r.source_seed}" / "metrics.csv") as f:
+            own = float(list(csv.DictReader(f))[r.source_iteration - 1]["det_return_mean"])
+        transfer_rows.append((r.method, r.source_iteration, own / expert, r.final / expert))
+        print(
+            f"{r.method:20s} seed {r.source_seed}, reward of iteration {r.source_iteration}: its "
+            f"own policy {own / expert:.0%} of the expert; a fresh SAC on that reward, after "
+            f"{r.steps} steps, {r.final / expert:.0%}" + ("" if r.finished else " (still going)")
+        )
+if not transfer_rows:
+    print("No transfer run is committed yet.")
+
+# %% [markdown]
+# With the runs committed so far (one IRL seed, one SAC seed each), the lines read: after 10
+# iterations ERB+EQB's own policy is at the expert's level and MaxEntIRL's about a third of
+# it, yet a fresh SAC on either reward ends at about a third of the expert, standing in place.
+# On Hopper, EQB accelerates the *policy*: its reward after 10 iterations teaches no more than
+# MaxEntIRL's. Whether the reward catches up later (the snapshots of iteration 60), and on more
+# seeds, is queued (the study's README).
+#
 # ## Try this
 #
 # Each item has a hint and a worked solution; open them after you have tried. The numbers in the

@@ -356,6 +356,16 @@ if quality:
     display(Markdown("Correlations of r(s) with the task's reward:\n\n" + "\n".join(quality)))
 
 # %% [markdown]
+# What the two tables say so far (one IRL seed, one SAC seed; notebook 3 puts each reward beside
+# its IRL run's own policy): the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
+# fresh SAC the same return, about a third of the expert's, which is what standing in place for
+# 1000 steps earns; and neither reward's correlation with the task's reward has moved far from
+# its initialisation's. So on Hopper the speed-up of ERB+EQB is its policy's, reached through its
+# critic's targets on the expert rows, before its reward has learned to pay for moving. The
+# snapshots of iteration 60, the other seeds, the true-reward control and SQIL are queued
+# (`results/mujoco/QUEUE.md`).
+
+# %% [markdown]
 # ## A short live run
 #
 # InvertedDoublePendulum-v5 is the cheapest task with a shipped expert. Below, MaxEntIRL without

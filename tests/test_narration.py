@@ -505,3 +505,32 @@ def test_every_quotation_of_the_paper_is_word_for_word_the_paper_s():
     assert not misquoted, misquoted
     assert any("significantly accelerates learning" in q for q in found["notebooks/03_eqb.py"])
     assert "normalizing force" in found["notebooks/02_erb.py"]
+
+
+# ---- 03_eqb and 06_mujoco: what EQB accelerates on Hopper ---------------------------------
+
+
+def test_hopper_eqb_accelerates_the_policy_not_the_reward():
+    """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level and
+    MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
+    the expert"; notebook 6: "the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
+    fresh SAC the same return, about a third of the expert's"."""
+    from mujoco_exp.transfer import shipped_expert_return, transfer_results
+
+    expert = shipped_expert_return("Hopper-v5")
+    transfers = {
+        r.method: r
+        for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
+        if r.method and r.source_iteration == 10 and r.source_seed == 3 and r.finished
+    }
+    eqb, base = transfers["maxentirl/erb+eqb"], transfers["maxentirl/none"]
+
+    def own(bootstrap: str) -> float:
+        path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3"
+        with open(path / "metrics.csv", newline="") as f:
+            return float(list(csv.DictReader(f))[9]["det_return_mean"]) / expert
+
+    assert own("erb+eqb") >= 0.9 and 0.25 <= own("none") <= 0.4
+    for r in (eqb, base):
+        assert 0.25 <= r.final / expert <= 0.4  # "about a third"
+    assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
