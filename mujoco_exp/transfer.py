@@ -153,18 +153,10 @@ def shipped_expert_return(env: str) -> float:
 def transfer_report(paths: list[str], out: str, expert_override: float | None) -> str | None:
     """The transfer table of every transfer run under ``paths`` (None if there is none),
     also written to ``out``/transfer.md."""
-    results, envs = [], set()
-    for path in paths:
-        for config_file in sorted(Path(path).rglob("config.json")):
-            try:
-                config = json.loads(config_file.read_text())
-            except ValueError:
-                continue
-            if isinstance(config, dict) and config.get("kind") == "transfer":
-                envs.add(config["env"])
-        results += transfer_results(path)
+    results = [r for path in paths for r in transfer_results(path)]
     if not results:
         return None
+    envs = {r.env for r in results}
     if len(envs) > 1:
         raise UserError(f"transfer runs of several envs ({', '.join(sorted(envs))}): one at a time")
     (env,) = envs
