@@ -168,9 +168,7 @@ class IRLRun:
         config = self.config
         if config.bootstrap == "none":
             return 0.0
-        if config.expert_fraction_decay == 0:
-            return config.expert_fraction
-        return linear_schedule(
+        return linear_schedule(  # constant without a decay
             config.expert_fraction,
             config.expert_fraction_final,
             self.iteration,
