@@ -359,10 +359,11 @@ if quality:
 # What the two tables say so far (one IRL seed, one SAC seed; notebook 3 puts each reward beside
 # its IRL run's own policy): the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
 # fresh SAC the same return, about a third of the expert's, which is what standing in place for
-# 1000 steps earns; and neither reward's correlation with the task's reward has moved far from
-# its initialisation's. So on Hopper the speed-up of ERB+EQB is its policy's, reached through its
-# critic's targets on the expert rows, before its reward has learned to pay for moving. The
-# snapshots of iteration 60, the other seeds, the true-reward control and SQIL are queued
+# 1000 steps earns, while the same SAC on the task's own reward (the "true reward" rows) gets
+# past 90% of the expert in those 200k steps; and neither reward's correlation with the task's
+# reward has moved far from its initialisation's. So on Hopper the speed-up of ERB+EQB is its
+# policy's, reached through its critic's targets on the expert rows, before its reward has
+# learned to pay for moving. The snapshots of iteration 60, the other seeds and SQIL are queued
 # (`results/mujoco/QUEUE.md`).
 
 # %% [markdown]

@@ -514,7 +514,8 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level and
     MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
     the expert"; notebook 6: "the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
-    fresh SAC the same return, about a third of the expert's"."""
+    fresh SAC the same return, about a third of the expert's ..., while the same SAC on the
+    task's own reward ... gets past 90% of the expert in those 200k steps"."""
     from mujoco_exp.transfer import shipped_expert_return, transfer_results
 
     expert = shipped_expert_return("Hopper-v5")
@@ -534,3 +535,10 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     for r in (eqb, base):
         assert 0.25 <= r.final / expert <= 0.4  # "about a third"
     assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
+    control = [
+        r
+        for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
+        if not r.method
+    ]
+    # "the same SAC on the task's own reward ... gets past 90% of the expert in those 200k steps"
+    assert control and all(r.finished and r.final / expert > 0.9 for r in control)
