@@ -477,8 +477,11 @@ if reward_dir.exists():
     for r in transfer_results(reward_dir):
         if r.method is None:
             continue
-        bootstrap = r.method.split("/")[1]
-        with open(headline_dir / bootstrap / f"seed{r.source_seed}" / "metrics.csv") as f:
+        source = headline_dir / r.method.split("/")[1] / f"seed{r.source_seed}" / "metrics.csv"
+        if not source.exists():
+            print(f"{r.method} seed {r.source_seed}: its IRL run is not committed")
+            continue
+        with open(source) as f:
             own = float(list(csv.DictReader(f))[r.source_iteration - 1]["det_return_mean"])
         transfer_rows.append((r.method, r.source_iteration, own / expert, r.final / expert))
         print(
