@@ -21,6 +21,7 @@ Only training on it (``mujoco_exp.transfer``) says what a reward teaches.
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 
@@ -78,9 +79,9 @@ def build_state_set(
     reward = np.concatenate([p[1] for p in parts.values()])
     source = np.concatenate([np.full(len(p[0]), i) for i, p in enumerate(parts.values())])
     out = Path(out)
-    with open(out.with_suffix(".tmp.npz"), "wb") as f:
-        np.savez_compressed(f, obs=obs, reward=reward, source=source)
-    out.with_suffix(".tmp.npz").replace(out)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, obs=obs, reward=reward, source=source)
+    atomic_write_bytes(out, buf.getvalue())
     counts = {name: int(len(p[0])) for name, p in parts.items()}
     info = {
         "env": env_id,

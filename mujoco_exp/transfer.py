@@ -13,7 +13,6 @@ snapshot it trains on: a resume with another snapshot at the same path is refuse
 
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from mujoco_exp.config import TRUE_REWARD, TransferConfig
+from mujoco_exp.csvrows import complete_rows
 from mujoco_exp.runs import RunDir, atomic_write_bytes
 from toytree.errors import UserError
 
@@ -74,11 +74,7 @@ def transfer_result(run: Path, config: dict) -> TransferResult | None:
     from mujoco_exp.report import method_name
     from mujoco_exp.snapshots import load_snapshot
 
-    metrics = run / "metrics.csv"
-    if not metrics.exists():
-        return None
-    with open(metrics, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = complete_rows(run / "metrics.csv")
     if not rows:
         return None
     method = source_seed = source_iteration = None
