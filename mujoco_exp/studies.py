@@ -7,7 +7,7 @@ paper's numbers and can rerun them; the functions here read what the package's c
   (``mujoco_exp.headline``'s copy of its tables) as ``Iterations``, which also orders
   censored counts ("> 60") such as ours;
 - ``study_status`` and ``queued_runs``: which studies under ``results/mujoco/`` hold runs, and
-  which of their queued runs (``queue.txt``, read as ``results/mujoco/queue.sh`` reads it)
+  which of their queued runs (``queue.txt``, read as ``queue/queue.sh`` reads it)
   have not run yet; ``metrics_rows``: a run's finished iterations; ``committed_seconds``: what
   the committed runs cost, from the ``iteration_s`` column their ``metrics.csv`` files record;
 - ``rerun_configs``: the committed runs' ``config.json`` files as ``IRLConfig`` tasks writing
@@ -32,10 +32,10 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # annotations only: mujoco_exp.config loads gymnasium (through toytree)
     from mujoco_exp.config import IRLConfig
 
-QUEUE_DEFAULT_ITERATIONS = 20  # results/mujoco/queue.sh's ITERATIONS when none is given
+QUEUE_DEFAULT_ITERATIONS = 20  # queue/queue.sh's ITERATIONS when none is given
 
-# The smallest IRL run, the one the command-line tests use (tests/tiny_runs.py): a rerun at this
-# size checks the code path in seconds; its numbers mean nothing.
+# The smallest IRL run, the one the command-line tests use (tests/helpers/tiny_runs.py): a rerun
+# at this size checks the code path in seconds; its numbers mean nothing.
 SMOKE_IRL = {
     "expert_episodes": 1,
     "iterations": 1,
@@ -143,7 +143,7 @@ class QueuedRun:
 
 
 def queued_runs(queue: Path, default_iterations: int = QUEUE_DEFAULT_ITERATIONS) -> list[QueuedRun]:
-    """The runs of a ``queue.txt`` as ``results/mujoco/queue.sh`` reads them: lines that do not
+    """The runs of a ``queue.txt`` as ``queue/queue.sh`` reads them: lines that do not
     start with ``#``, each ``NAME SEED [FLAGS]``, writing ``FOLDER/NAME/seedSEED`` beside the
     queue, for ``--iterations N`` among the flags or ``default_iterations``."""
     queue = Path(queue)

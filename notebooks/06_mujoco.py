@@ -364,7 +364,7 @@ if quality:
 # reward has moved far from its initialisation's. So on Hopper the speed-up of ERB+EQB is its
 # policy's, reached through its critic's targets on the expert rows, before its reward has
 # learned to pay for moving. The snapshots of iteration 60, the other seeds and SQIL are queued
-# (`results/mujoco/QUEUE.md`).
+# (`queue/QUEUE.md`).
 
 # %% [markdown]
 # ## A short live run

@@ -560,7 +560,7 @@ def recorded_cost(folder: Path) -> str:
     )
 
 
-QUEUE_COST = reproduction.documented(MUJOCO_DIR / "QUEUE.md", "a Hopper-v5 iteration is")
+QUEUE_COST = reproduction.documented(ROOT / "queue" / "QUEUE.md", "a Hopper-v5 iteration is")
 rerun_root = (
     Path(tempfile.mkdtemp(prefix="mujoco-rerun-")) if SMOKE else ROOT / "runs" / "paper-reproduced"
 )
@@ -578,7 +578,7 @@ display(
                     "recorded by the committed runs (metrics.csv, iteration_s)",
                     recorded_cost(HOPPER),
                 ),
-                ("results/mujoco/QUEUE.md", QUEUE_COST),
+                ("queue/QUEUE.md", QUEUE_COST),
             ],
         )
     )
@@ -664,7 +664,7 @@ display(
 
 # %% [markdown]
 # **Recompute.** As for the Hopper table: every committed run of the study from its own
-# `config.json`. `results/mujoco/queue.sh` runs the study's `queue.txt` in two lanes (it also
+# `config.json`. `queue/queue.sh` runs the study's `queue.txt` in two lanes (it also
 # starts the queued runs that have no folder yet). At smoke size: one seed of the paper's EQB
 # and of its ERB reference (`no-next-action`).
 
@@ -680,7 +680,7 @@ stability_tasks = studies.rerun_configs(
 display(
     Markdown(
         reproduction.recompute_note(
-            ["bash results/mujoco/queue.sh results/mujoco/Hopper-v5-eqb-stability/queue.txt"]
+            ["bash queue/queue.sh results/mujoco/Hopper-v5-eqb-stability/queue.txt"]
             + ["# or one run each:"]
             + [studies.irl_command(task, ROOT) for task in stability_tasks],
             [
@@ -688,7 +688,7 @@ display(
                     "recorded by the committed runs (metrics.csv, iteration_s)",
                     recorded_cost(STABILITY),
                 ),
-                ("results/mujoco/QUEUE.md", QUEUE_COST),
+                ("queue/QUEUE.md", QUEUE_COST),
             ],
         )
     )
@@ -712,7 +712,7 @@ else:
 # ## 6. What has not run yet
 #
 # Every study folder under `results/mujoco/`, from its contents: the run folders that hold at
-# least one finished iteration, and the runs its `queue.txt` lists (`results/mujoco/QUEUE.md`
+# least one finished iteration, and the runs its `queue.txt` lists (`queue/QUEUE.md`
 # gives the order of the queues and what each is for). A study whose queue has not started is
 # "not run yet"; the cost of the queued iterations is estimated at the per-iteration cost the
 # committed Hopper runs recorded.

@@ -3,10 +3,10 @@
 # Each lane is a list of jobs BOOTSTRAP[@FRACTION]:SEED[:ITERATIONS]; every run resumes where it
 # stopped. A job with @FRACTION is an ERB expert-fraction ablation run and goes to
 # results/mujoco/Hopper-v5-erb-fraction/.
-# Usage: bash results/mujoco/lanes.sh ITERATIONS "LANE0 JOBS" "LANE1 JOBS"
-#   e.g. bash results/mujoco/lanes.sh 60 "none:0 erb:0 erb@0.25:0:40" "none:1 erb@0.75:0:40"
+# Usage: bash queue/lanes.sh ITERATIONS "LANE0 JOBS" "LANE1 JOBS"
+#   e.g. bash queue/lanes.sh 60 "none:0 erb:0 erb@0.25:0:40" "none:1 erb@0.75:0:40"
 set -uo pipefail
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/.."
 . .venv/bin/activate
 iters=$1
 lane() {  # core jobs...

@@ -14,10 +14,10 @@
 # 10 evaluation episodes, FLAGS last); such a run is finished at --steps / 10000 rows (200000 by
 # default), and a line whose --reward snapshot does not exist yet is passed over until it does
 # (an IRL run of another queue writes it).
-# Usage: bash results/mujoco/queue.sh QUEUE [ITERATIONS [LANE]]   (ITERATIONS default 20;
+# Usage: bash queue/queue.sh QUEUE [ITERATIONS [LANE]]   (ITERATIONS default 20;
 # LANE 0 or 1 runs that lane only, on its core, so a lane can start when its core is free)
 set -uo pipefail
-cd "$(dirname "$0")/../.."
+cd "$(dirname "$0")/.."
 . .venv/bin/activate
 queue=$1 iters=${2:-20} only=${3:-} dir=$(dirname "$1")
 mkdir -p "$dir/.locks"
