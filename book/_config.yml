@@ -49,6 +49,6 @@ sphinx:
     nb_ipywidgets_js: {}
     nb_execution_show_tb: true
     nb_execution_raise_on_error: true
-    # Progress bars go to stderr; the book leaves them out (tests/test_notebooks.py checks that
-    # no notebook writes anything else there).
+    # Progress bars go to stderr; the book leaves them out (tests/course/test_notebooks.py checks
+    # that no notebook writes anything else there).
     nb_output_stderr: remove

@@ -5,8 +5,8 @@ Reinforcement Learning with Expert Bootstrapping", Wu and Choudhury): tables and
 numbered by the order of their floats, the appendix's included, and equations by the order of
 their numbered lines (``\\nonumber`` lines take no number). Every mention of a paper table,
 figure or equation in the README, the notebooks, the book and the packages' docstrings must
-name one of these with its subject (``tests/test_paper_numbering.py`` checks them), and code
-that prints a paper number takes it from here (``level_table``).
+name one of these with its subject (``tests/toytree/test_paper_numbering.py`` checks them), and
+code that prints a paper number takes it from here (``level_table``).
 
 Each entry is ``(subject, cues)``: the cues are words of which the text around a correct
 mention holds at least one (matched ignoring case, acronyms and numbers exactly); a mention

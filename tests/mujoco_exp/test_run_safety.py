@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from tiny_runs import ENV, ROOT, TINY, assert_one_error_line, run, snapshot
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import FIELDS, smoke_demos
 from mujoco_exp.integrity import FolderLock, content_hash
+from tests.helpers.tiny_runs import ENV, ROOT, TINY, assert_one_error_line, fill, run, snapshot
 
 
 @pytest.fixture(scope="module")
@@ -284,33 +284,6 @@ def test_rows_follow_their_header_and_a_missing_column_is_migrated(folder, tmp_p
     assert done.returncode == 0, done.stderr
     _, got = read_csv(older / "metrics.csv")
     assert [r["iteration"] for r in got] == ["1", "2"] and got[1]["alpha"] == rows[0]["alpha"]
-
-
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 2 MiB tmpfs (root only), unmounted afterwards."""
-    if os.geteuid() != 0:
-        pytest.skip("a full disk needs a small tmpfs, and mounting one needs root")
-    mount = tmp_path / "disk"
-    mount.mkdir()
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mount)])
-    if done.returncode != 0:
-        pytest.skip("mount -t tmpfs is refused here (no CAP_SYS_ADMIN)")
-    try:
-        yield mount
-    finally:
-        subprocess.run(["umount", str(mount)], check=True)
-
-
-def fill(disk: Path) -> None:
-    """Write zeros until the disk is full."""
-    with open(disk / "filler", "wb") as f:
-        try:
-            while True:
-                f.write(b"\0" * 65536)
-                f.flush()
-        except OSError:
-            pass
 
 
 def test_a_full_disk_is_one_line_and_leaves_the_run_whole(folder, small_disk):

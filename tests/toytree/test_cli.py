@@ -10,7 +10,7 @@ import pytest
 from toytree.cli import main
 from toytree.experiments import Curves, read_curves, write_curves
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def toytree(*args, cwd=ROOT):

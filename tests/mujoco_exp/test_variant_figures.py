@@ -8,10 +8,10 @@ import contextlib
 
 import numpy as np
 import pytest
-from course_build import ROOT
 
 from mujoco_exp import variant_figures
 from mujoco_exp.report import load_groups
+from tests.helpers.course_build import ROOT
 
 STUDY = ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability"
 SHOWN_WIDTH_PX = 1000  # about what a notebook output is wide at 1280x720 with the sidebar shut

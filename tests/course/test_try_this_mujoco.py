@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import re
 
-from course_build import ROOT
-from try_this import assert_quoted
+from tests.helpers.course_build import ROOT
+from tests.helpers.try_this import assert_quoted
 
 
 def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():

@@ -1,13 +1,13 @@
 """The notebooks' sentences that hold only at full size, checked at full size.
 
 Every sentence of a course notebook that states a result is either printed beside it, computed
-in the next or the previous cell, or asserted here. ``tests/test_notebooks.py`` runs the
+in the next or the previous cell, or asserted here. ``tests/course/test_notebooks.py`` runs the
 notebooks at the smoke size, where most of those numbers mean nothing; this file recomputes
 them with the package at each notebook's full-size settings (the ``full`` of its
 ``course.sized(full, smoke)`` calls: configuration, seeds, iterations, slider positions) and
 asserts what the sentence says: orders, signs and comparisons, not exact floats. Each test
 quotes the sentence it checks. The curves come from ``toytree.course_curves``'s cache, which
-``tests/test_try_this.py`` shares when both run in one session.
+``tests/course/test_try_this.py`` shares when both run in one session.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from course_build import ROOT
 
+from tests.helpers.course_build import ROOT
 from toytree import ToyConfig, TreeMDP, course_curves, reproduction, soft_value_iteration, train
 from toytree.claims import plateau
 from toytree.levels import first_at_or_above

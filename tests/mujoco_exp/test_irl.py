@@ -21,35 +21,15 @@ from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
 from mujoco_exp.envs import evaluate, make_env
 from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl
+from tests.helpers.tiny_runs import ENV, tiny
 from toytree.errors import UserError
 
-ENV = "InvertedPendulum-v5"
 TIMING = {"sac_s", "iteration_s"}
 
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
     return smoke_demos(tmp_path_factory.mktemp("expert"), ENV, episodes=4)
-
-
-def tiny(demos: str, out: Path, **kw) -> IRLConfig:
-    base = dict(
-        env=ENV,
-        demos=demos,
-        expert_episodes=2,
-        iterations=1,
-        sac_steps=120,
-        random_steps=60,
-        batch_size=32,
-        hidden=32,
-        learner_episodes=2,
-        horizon=30,
-        eval_episodes=1,
-        disc_steps=3,
-        disc_batch=16,
-        out=str(out),
-    )
-    return IRLConfig(**{**base, **kw})
 
 
 def rows(run_dir) -> list[dict]:

@@ -10,7 +10,7 @@ from toytree import ToyConfig, expert_return, learning_curves
 from toytree.claims import auc
 from toytree.eqb_study import VARIANTS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def committed() -> dict[tuple[int, float, str], list[float]]:
@@ -35,7 +35,7 @@ def test_committed_row_recomputes_to_its_last_digits(key):
     Not bit for bit: another CPU may round differently in the last bit (measured: 1 ulp in one
     seed's AUC of `sac-plus-bonus` on an AMD EPYC with AVX2 and no AVX-512, against the machine
     that wrote the file). Bit-identical reruns on one machine are tested in
-    test_toytree_learner.py."""
+    test_learner.py."""
     _, _, method, change = next(v for v in VARIANTS if v[0] == key)
     config = ToyConfig(branching=10, policy_lr=1e-2, **change)
     with np.errstate(all="ignore"):

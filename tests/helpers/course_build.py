@@ -1,7 +1,8 @@
-"""Shared by the course tests: build the book once per test session, and start Chromium.
+"""Shared by the course tests: the book's pages, the book built once per test session, and
+Chromium.
 
-Not a test module (no ``test_`` prefix); ``tests/test_book.py`` and ``tests/test_browser_*.py``
-import it, and the build is memoised so the session builds the book once.
+``tests/course/test_book.py`` and ``tests/course/test_browser_*.py`` import it, and the build is
+memoised so the session builds the book once.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ import tempfile
 from pathlib import Path
 
 import pytest
+import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
     "--no-sandbox",
@@ -28,6 +30,12 @@ CHROMIUM_ARGS = [
     "--disable-sync",
     "--no-first-run",
 ]
+
+
+def chapter_pages() -> list[str]:
+    """The book's pages, as ``_toc.yml`` lists them: the root first, then every chapter."""
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
+    return [toc["root"]] + [chapter["file"] for chapter in toc["chapters"]]
 
 
 @functools.lru_cache(maxsize=1)

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tiny_runs import ENV, TINY, assert_one_error_line, run
 
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import FIELDS, check_demos, smoke_demos
+from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, run
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError
 

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tiny_runs import ENV, TINY
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.headline import headline, headline_table
 from mujoco_exp.irl import IRLRun
 from mujoco_exp.report import load_groups, report
+from tests.helpers.tiny_runs import ENV, TINY
 from toytree.errors import UserError
 
 

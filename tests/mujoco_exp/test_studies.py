@@ -8,7 +8,7 @@ from pathlib import Path
 from mujoco_exp import studies
 from mujoco_exp.studies import Iterations
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "results"
 
 

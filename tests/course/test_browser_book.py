@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import re
 
-from course_build import built_book_html, launch_chromium
 from playwright.sync_api import sync_playwright
-from test_book import chapter_pages
+
+from tests.helpers.course_build import built_book_html, chapter_pages, launch_chromium
 
 # Every chapter has math; every toy notebook has figures (the MuJoCo one has a figure only when
 # an expert is shipped for its live run).

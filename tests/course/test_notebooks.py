@@ -15,9 +15,9 @@ import jupytext
 import nbformat
 import numpy as np
 import pytest
-from course_build import ROOT
 from nbclient import NotebookClient
 
+from tests.helpers.course_build import ROOT
 from toytree import TreeMDP, expert_return, learning_curves, recipes, train
 from toytree.levels import first_at_or_above
 

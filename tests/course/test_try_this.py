@@ -13,9 +13,9 @@ import re
 
 import numpy as np
 import pytest
-from course_build import ROOT
-from try_this import HINT, NOTEBOOKS, SOLUTION, assert_quoted, try_this_items
 
+from tests.helpers.course_build import ROOT
+from tests.helpers.try_this import HINT, NOTEBOOKS, SOLUTION, assert_quoted, try_this_items
 from toytree import ToyConfig, TreeMDP, course_curves, meta_policy, recipes, train
 from toytree.claims import plateau
 from toytree.levels import first_at_or_above

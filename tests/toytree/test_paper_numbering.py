@@ -13,7 +13,7 @@ import pytest
 
 from toytree import paper
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SKIP = {".venv", "_build", "_vendor", "node_modules", ".git", ".pytest_cache", "runs"}
 MENTION = re.compile(
     r"\b(?P<kind>Tables?|Figures?|Figs?\.|Eqs?\.|Equations?)\s*"

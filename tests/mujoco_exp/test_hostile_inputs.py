@@ -10,9 +10,9 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 from gymnasium.error import InvalidAction, ResetNeeded
-from tiny_runs import ENV, assert_one_error_line, run
 
 from mujoco_exp.sweep import check_ray_address
+from tests.helpers.tiny_runs import ENV, assert_one_error_line, run
 from toytree.errors import UserError
 from toytree.gym_env import TreeEnv
 

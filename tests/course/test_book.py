@@ -6,13 +6,7 @@ import importlib
 import re
 from pathlib import Path
 
-import yaml
-from course_build import ROOT, built_book_html
-
-
-def chapter_pages() -> list[str]:
-    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
-    return [toc["root"]] + [chapter["file"] for chapter in toc["chapters"]]
+from tests.helpers.course_build import ROOT, built_book_html, chapter_pages
 
 
 def test_book_builds_every_chapter_of_the_toc():
@@ -61,7 +55,7 @@ def test_equation_map_names_only_functions_that_exist():
 def test_no_control_characters_in_any_source():
     """A control character (a backslash escape gone wrong, say \\a in "\\approx") renders as
     a MathJax error or nothing at all; no source of the course or the code may hold one."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     bad = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
     sources = [
         p

@@ -7,7 +7,8 @@ import functools
 import re
 
 import jupytext
-from course_build import ROOT
+
+from tests.helpers.course_build import ROOT
 
 NOTEBOOKS = [
     "01_irl_on_a_tree",

@@ -10,7 +10,7 @@ import pytest
 from mujoco_exp.posture import actor_posture, fraction_on_back, posture
 from toytree.errors import UserError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HALFCHEETAH = ROOT / "experts" / "HalfCheetah-v5"
 
 

@@ -7,12 +7,12 @@ import sys
 
 import pytest
 import torch
-from test_mujoco_irl import ENV, tiny
 
 from mujoco_exp.config import TransferConfig
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.irl import run_irl
 from mujoco_exp.transfer import run_transfer, transfer_results, transfer_table
+from tests.helpers.tiny_runs import ENV, tiny
 from toytree.errors import UserError
 
 

@@ -1,6 +1,6 @@
 """Bad input to ``python -m mujoco_exp``, each case in its own process: exit code 2, one line on
 stderr naming the problem, no traceback, nothing already written lost or overwritten.
-(``python -m toytree``'s cases are in test_toytree_cli.py; the Python API's at the end.)"""
+(``python -m toytree``'s cases are in tests/toytree/test_cli.py; the Python API's at the end.)"""
 
 from __future__ import annotations
 
@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tiny_runs import ENV, TINY, assert_one_error_line, run, snapshot
 
 from mujoco_exp.cli import main
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import FIELDS, load_demos, smoke_demos
 from mujoco_exp.guards import Q_MARGIN, check_q_bound, q_bound
 from mujoco_exp.sweep import check_ray_address
+from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, run, snapshot
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError
 

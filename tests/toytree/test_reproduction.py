@@ -10,7 +10,7 @@ import pytest
 
 from toytree import reproduction
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "results"
 
 

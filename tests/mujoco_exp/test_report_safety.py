@@ -8,11 +8,10 @@ import shutil
 from pathlib import Path
 
 import pytest
-from test_run_safety import fill, small_disk  # noqa: F401 (a fixture)
-from tiny_runs import ENV, TINY, assert_one_error_line, run, snapshot
 
 from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
+from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, fill, run, snapshot
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +86,7 @@ def test_a_run_killed_while_writing_its_last_row_is_not_finished(study, tmp_path
     assert_one_error_line(done, "has finished an iteration: no report to write")
 
 
-def test_a_full_disk_leaves_the_old_report_whole(study, small_disk):  # noqa: F811
+def test_a_full_disk_leaves_the_old_report_whole(study, small_disk):
     out = old_report(small_disk / "report")
     fill(small_disk)
     before = snapshot(out)

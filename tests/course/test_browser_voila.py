@@ -22,9 +22,10 @@ from pathlib import Path
 
 import psutil
 import pytest
-from course_build import ROOT, launch_chromium
 from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 from playwright.sync_api import sync_playwright
+
+from tests.helpers.course_build import ROOT, launch_chromium
 
 PANEL = ".course-slider-panel"
 CAPTION = f"{PANEL} .course-panel-caption .widget-html-content"

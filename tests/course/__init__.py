@@ -1,0 +1,1 @@
+"""Tests of the course: notebooks, their narration and "Try this" cells, book, browser."""

@@ -1,0 +1,1 @@
+"""Tests of ``toytree``, one file per module where a module has its own."""
