@@ -146,12 +146,14 @@ from toytree.experiments import run_experiments
 TOY = course.sized(ToyConfig(), ToyConfig().with_(**TOY_SMOKE))
 WORKERS = course.sized(2, 1)
 FIGURES = f"python -m toytree figures{' --smoke' if SMOKE else ''} --workers {WORKERS} --out DIR"
-FIGURES_COST = reproduction.documented(ROOT / "README.md", "the full `figures` run takes")
+FIGURES_COST = reproduction.documented(
+    ROOT / "results" / "README.md", "the full `figures` run takes"
+)
 display(
     Markdown(
         reproduction.recompute_note(
             [f"{FIGURES}   # the tree grid and shaky hands; this cell runs the grid"],
-            [("README.md, for both experiments", FIGURES_COST)],
+            [("results/README.md, for both experiments", FIGURES_COST)],
         )
     )
 )
@@ -223,8 +225,8 @@ display(
 # absorbing leaf (`ToyConfig.absorbing_leaf`, the fixed-horizon convention of f-IRL, which the
 # paper keeps for MuJoCo). `diagnostics/shaky_hands.py` measured what a leaf that ends the
 # episode does instead, on one seed; its output is committed as
-# `results/toytree/shaky_hands_diagnosis.txt` (the README explains the mechanism). The table
-# puts its returns beside the figure's plateaus.
+# `results/toytree/shaky_hands_diagnosis.txt` (`results/README.md` explains the mechanism).
+# The table puts its returns beside the figure's plateaus.
 
 # %%
 diagnosis_text = (TOY_DIR / "shaky_hands_diagnosis.txt").read_text()
@@ -288,7 +290,7 @@ display(
                 "python diagnostics/shaky_hands.py",
             ],
             [
-                ("README.md, for both experiments of figures", FIGURES_COST),
+                ("results/README.md, for both experiments of figures", FIGURES_COST),
                 (
                     "diagnostics/shaky_hands.py",
                     reproduction.documented(DIAGNOSIS, "Usage: python diagnostics/shaky_hands.py"),
@@ -542,8 +544,8 @@ display(Markdown("\n".join(mj.final_table(hopper))))
 # (`mujoco_exp.studies.rerun_configs`; options a run predates get the value it used), by
 # `mujoco_exp.sweep` in one process per core, into `runs/paper-reproduced/` (resumable: run the
 # cell again and each run continues where it stopped), then the same table. The rerun runs the
-# current code, so what the README says was fixed since stays fixed. At smoke size it reruns
-# one seed of each method at the tests' smallest IRL run.
+# current code, so what `results/README.md` says was fixed since stays fixed. At smoke size it
+# reruns one seed of each method at the tests' smallest IRL run.
 
 # %%
 import sys

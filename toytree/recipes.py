@@ -70,7 +70,7 @@ def sac_target(
 
 
 def eqb_value(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> Array:
-    """EQB's soft value of the meta-policy V_EQB, Eq. 6:
+    """EQB's soft value of the meta-policy V_EQB, Eq. 6 (and Eq. 10, the best meta-policy's value):
 
         V_EQB(s', a~', a'_E) = alpha log( exp(Q_m(s', a'_E) / alpha) + exp(Q_m(s', a~') / alpha) ).
 
@@ -86,7 +86,7 @@ def eqb_value(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> Array:
 def eqb_value_with_entropy(
     q_expert_targ: Array, logp_expert: Array, q_pi_targ: Array, logp_pi: Array, alpha: float
 ) -> Array:
-    """EQB's value with the entropy terms kept (appendix, the closed form before they are dropped):
+    """EQB's value with the entropy terms kept, Eq. 22 (the closed form before they are dropped):
 
         V = alpha log( exp((Q_m(s', a~') - alpha log pi(a~'|s')) / alpha)
                        + exp((Q_m(s', a'_E) - alpha log pi(a'_E|s')) / alpha) ).
@@ -99,7 +99,7 @@ def eqb_value_with_entropy(
 
 
 def eqb_mixing_weight(q_expert_targ: Array, q_pi_targ: Array, alpha: float) -> Array:
-    """The meta-policy's probability w of the policy's action a~' (appendix, closed form):
+    """The meta-policy's probability w of the policy's action a~', Eq. 21 (closed form):
 
         w = 1 / (1 + exp((Q_m(s', a'_E) - Q_m(s', a~')) / alpha)),
 
