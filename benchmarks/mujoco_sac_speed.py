@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from mujoco_exp.config import SACConfig
-from mujoco_exp.learner import Learner
+from mujoco_exp.sac_agent import Learner
 
 
 def ours(updates: int, batch: int, fill: np.ndarray) -> float:

@@ -138,7 +138,7 @@ def _headline(args: argparse.Namespace) -> None:
 
 
 def _migrate_metrics(args: argparse.Namespace) -> None:
-    from mujoco_exp.runs import migrate_metrics
+    from mujoco_exp.run_folder import migrate_metrics
 
     columns = [c.strip() for c in args.add.split(",")]
     print(f"{migrate_metrics(args.run, columns)}: added {', '.join(columns)}")
@@ -154,7 +154,7 @@ def _posture(args: argparse.Namespace) -> None:
 
 
 def _demo(args: argparse.Namespace) -> None:
-    from mujoco_exp.demo import print_status, run_demo
+    from mujoco_exp.lecture_demo import print_status, run_demo
 
     png = run_demo(config_from_args(args, DemoConfig), print_status)
     print(f"demo finished; final plot {png}")

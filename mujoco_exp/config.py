@@ -121,7 +121,7 @@ class DemosConfig:
 class IRLConfig(SACConfig):
     """``irl``: MaxEntIRL or f-IRL with SAC kept across iterations, plus ERB / EQB."""
 
-    demos: str = _doc("", "demonstrations .npz (see mujoco_exp.demos)")
+    demos: str = _doc("", "demonstrations .npz (see mujoco_exp.demos_file)")
     objective: str = _doc("maxentirl", "reward objective", choices=OBJECTIVES)
     bootstrap: str = _doc("none", "expert bootstrapping of the SAC learner", choices=BOOTSTRAPS)
     expert_fraction: float = _doc(0.5, "ERB: share of expert transitions in each SAC batch")

@@ -21,10 +21,10 @@ from tqdm import tqdm
 
 from mujoco_exp.config import ExpertConfig
 from mujoco_exp.envs import evaluate
-from mujoco_exp.learner import Learner
 from mujoco_exp.nets import Actor, NumpyActor
-from mujoco_exp.runs import RunDir, atomic_write_bytes, check_finite
+from mujoco_exp.run_folder import RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import UpdateInfo
+from mujoco_exp.sac_agent import Learner
 from toytree.errors import UserError
 
 

@@ -8,7 +8,7 @@ import math
 
 from mujoco_exp.config import IRLConfig
 from mujoco_exp.nets import LOG_STD_MIN
-from mujoco_exp.runs import Diverged
+from mujoco_exp.run_folder import Diverged
 
 Q_MARGIN = 10.0  # a run stops when |Q| exceeds this many times its bound (``q_bound``)
 

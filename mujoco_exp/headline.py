@@ -33,7 +33,7 @@ from mujoco_exp.report import (
     paired_speedup,
     still_going,
 )
-from mujoco_exp.runs import STOPPED_FILE
+from mujoco_exp.run_folder import STOPPED_FILE
 from mujoco_exp.studies import metrics_rows
 from mujoco_exp.transfer import TransferResult, control_line, transfer_cell, transfer_results
 from toytree.errors import UserError

@@ -24,12 +24,11 @@ import torch
 from tqdm import tqdm
 
 from mujoco_exp.config import IRLConfig
-from mujoco_exp.demos import MINARI_PREFIX, load_demos
+from mujoco_exp.demos import MINARI_PREFIX, expert_transitions, load_demos
 from mujoco_exp.envs import STREAM_LEARNER, episode_seed, evaluate, fixed_horizon_states
 from mujoco_exp.expert import save_actor
 from mujoco_exp.guards import check_q_bound, q_bound
 from mujoco_exp.integrity import content_hash
-from mujoco_exp.learner import Learner
 from mujoco_exp.nets import RewardNet
 from mujoco_exp.objectives import (
     f_divergence_loss,
@@ -37,26 +36,14 @@ from mujoco_exp.objectives import (
     maxentirl_loss,
     train_discriminator,
 )
-from mujoco_exp.runs import Diverged, RunDir, atomic_write_bytes, check_finite
+from mujoco_exp.run_folder import Diverged, RunDir, atomic_write_bytes, check_finite
 from mujoco_exp.sac import ROW_STATS, UpdateInfo
+from mujoco_exp.sac_agent import Learner
 from mujoco_exp.snapshots import is_snapshot_iteration, save_snapshot
 from toytree.errors import UserError
 from toytree.recipes import erb_batch, first_rows, linear_schedule, sqil_reward
 
 STREAM_IRL = 7
-
-
-def expert_transitions(demos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Demo rows in the replay buffer's field names, plus a'_E and its existence flag."""
-    return {
-        "obs": demos["obs"],
-        "act": demos["actions"],
-        "rew": np.zeros(len(demos["obs"]), np.float32),  # relabelled in every batch
-        "next_obs": demos["next_obs"],
-        "done": demos["terminated"].astype(np.float32),
-        "next_act_expert": demos["next_actions"],
-        "has_next_action": demos["has_next_action"],
-    }
 
 
 def expert_trajectories(demos: dict[str, np.ndarray], horizon: int) -> np.ndarray:

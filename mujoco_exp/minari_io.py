@@ -29,7 +29,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from mujoco_exp.demos import FIELDS, check_demos, read_demos
+from mujoco_exp.demos_file import FIELDS, check_demos, read_demos_file
 from mujoco_exp.envs import STREAM_DEMOS, episode_seed, make_env
 from toytree.errors import UserError
 
@@ -61,7 +61,7 @@ def export_minari(demos_path: str, dataset_id: str) -> str:
     from minari.storage.datasets_root_dir import get_dataset_path
 
     check_new_dataset_id(dataset_id)
-    data = read_demos(demos_path)
+    data = read_demos_file(demos_path)
     meta_path = Path(demos_path).with_suffix(".json")
     if not meta_path.is_file():
         raise UserError(f"demos {demos_path} have no {meta_path.name} beside them (env id)")
@@ -172,7 +172,7 @@ def minari_metadata(dataset_id: str) -> dict:
 
 
 def read_minari(dataset_id: str) -> tuple[dict[str, np.ndarray], dict]:
-    """The Minari dataset ``dataset_id`` in ``mujoco_exp.demos``' schema (unchecked), and its
+    """The Minari dataset ``dataset_id`` in ``mujoco_exp.demos_file``'s schema (unchecked), and its
     ``minari_metadata``."""
     dataset = _load(dataset_id)
     for name, space in (

@@ -26,7 +26,7 @@ import numpy as np
 from mujoco_exp.csvrows import complete_rows
 from mujoco_exp.demos import EVALUATED_RETURN, expert_return
 from mujoco_exp.figures import plot, plot_diagnostics
-from mujoco_exp.runs import STOPPED_FILE
+from mujoco_exp.run_folder import STOPPED_FILE
 from toytree import paper, stats
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above

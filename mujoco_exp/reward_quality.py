@@ -32,7 +32,7 @@ from scipy import stats
 from mujoco_exp.demos import read_demos
 from mujoco_exp.envs import episode_seed, make_env
 from mujoco_exp.expert import load_actor_file
-from mujoco_exp.runs import atomic_write_bytes
+from mujoco_exp.run_folder import atomic_write_bytes
 from mujoco_exp.snapshots import SNAPSHOT_DIR, load_snapshot
 from toytree.errors import UserError
 

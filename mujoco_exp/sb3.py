@@ -37,8 +37,8 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
-from mujoco_exp.demos import check_demos, read_demos
-from mujoco_exp.irl import expert_transitions
+from mujoco_exp.demos import expert_transitions, read_demos
+from mujoco_exp.demos_file import check_demos
 from toytree.bounds import POSITIVE, SHARE, value_error
 from toytree.errors import ConfigError
 from toytree.recipes import bootstrapped_target, erb_split
@@ -116,7 +116,7 @@ class ERBSAC(SAC):
         return [*state_dicts, "expert_rows"], variables
 
     def set_expert(self, expert: dict[str, np.ndarray] | str | Path) -> None:
-        """Use these demonstrations (``mujoco_exp.demos``' schema, a dict or a file path,
+        """Use these demonstrations (``mujoco_exp.demos_file``'s schema, a dict or a file path,
         ``minari:NAME`` too), checked against the env's spaces."""
         name = str(expert) if not isinstance(expert, dict) else "given as a dict"
         demos = read_demos(str(expert)) if not isinstance(expert, dict) else expert

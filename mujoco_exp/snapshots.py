@@ -19,7 +19,7 @@ from typing import Any
 import torch
 
 from mujoco_exp.nets import RewardNet
-from mujoco_exp.runs import atomic_write_bytes
+from mujoco_exp.run_folder import atomic_write_bytes
 from toytree.errors import UserError
 
 SNAPSHOT_DIR = "reward"

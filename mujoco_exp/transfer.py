@@ -21,7 +21,7 @@ import numpy as np
 
 from mujoco_exp.config import TRUE_REWARD, TransferConfig
 from mujoco_exp.csvrows import complete_rows
-from mujoco_exp.runs import RunDir, atomic_write_bytes
+from mujoco_exp.run_folder import RunDir, atomic_write_bytes
 from toytree.errors import UserError
 
 

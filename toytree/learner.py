@@ -24,8 +24,8 @@ import numpy as np
 
 from toytree import recipes, updates
 from toytree.config import ToyConfig, check_method
+from toytree.qtables import Replay, Tables
 from toytree.streams import Streams, UniformBlocks
-from toytree.tables import Replay, Tables
 from toytree.tree import LEFTMOST, TreeMDP
 
 

@@ -17,7 +17,8 @@ import pytest
 
 from mujoco_exp.cli import main
 from mujoco_exp.config import IRLConfig
-from mujoco_exp.demos import FIELDS, load_demos, smoke_demos
+from mujoco_exp.demos import load_demos, smoke_demos
+from mujoco_exp.demos_file import FIELDS
 from mujoco_exp.guards import Q_MARGIN, check_q_bound, q_bound
 from mujoco_exp.sweep import check_ray_address
 from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, run, snapshot

@@ -263,7 +263,7 @@ def test_irl_run_copies_the_demos_metadata(demos, tmp_path):
 
 def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
     from mujoco_exp.config import DemoConfig
-    from mujoco_exp.demo import demo_tasks, redraw
+    from mujoco_exp.lecture_demo import demo_tasks, redraw
 
     config = DemoConfig(env="Toy-v0", demos=str(tmp_path / "{env}.npz"), out=str(tmp_path))
     with pytest.raises(UserError, match="Toy-v0.npz not found"):
@@ -288,7 +288,7 @@ def test_demo_runs_none_and_eqb_side_by_side_and_redraws(tmp_path):
 
 def test_demo_refuses_a_finished_out_and_fresh_starts_it_again(tmp_path, capsys):
     from mujoco_exp.config import DemoConfig
-    from mujoco_exp.demo import demo_tasks, run_demo
+    from mujoco_exp.lecture_demo import demo_tasks, run_demo
 
     (tmp_path / "Toy-v0.npz").write_bytes(b"")
     config = DemoConfig(

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from mujoco_exp.config import IRLConfig
-from mujoco_exp.demos import FIELDS, check_demos, smoke_demos
+from mujoco_exp.demos import smoke_demos
+from mujoco_exp.demos_file import FIELDS, check_demos
 from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, run
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError

@@ -17,7 +17,8 @@ import torch
 
 import mujoco_exp.demos
 from mujoco_exp.config import OBJECTIVES, DemosConfig, ExpertConfig, IRLConfig
-from mujoco_exp.demos import FIELDS, record_demos, smoke_demos
+from mujoco_exp.demos import record_demos, smoke_demos
+from mujoco_exp.demos_file import FIELDS
 from mujoco_exp.envs import evaluate, make_env
 from mujoco_exp.expert import load_actor_file, train_expert
 from mujoco_exp.irl import IRLRun, run_irl

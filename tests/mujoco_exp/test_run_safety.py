@@ -19,7 +19,8 @@ import pytest
 import torch
 
 from mujoco_exp.cli import main
-from mujoco_exp.demos import FIELDS, smoke_demos
+from mujoco_exp.demos import smoke_demos
+from mujoco_exp.demos_file import FIELDS
 from mujoco_exp.integrity import FolderLock, content_hash
 from tests.helpers.tiny_runs import ENV, ROOT, TINY, assert_one_error_line, fill, run, snapshot
 

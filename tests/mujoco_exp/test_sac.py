@@ -10,8 +10,8 @@ import mujoco_exp.sac
 import toytree.recipes
 from mujoco_exp.buffer import ReplayBuffer
 from mujoco_exp.config import SACConfig
-from mujoco_exp.learner import Learner
 from mujoco_exp.sac import SAC
+from mujoco_exp.sac_agent import Learner
 
 GAMMA, ALPHA = 0.99, 0.2
 # log pi(a~'|s') of the actor below: N(0, e^-20) density at its mean, tanh Jacobian 1 at 0.

@@ -15,7 +15,8 @@ import torch
 
 from mujoco_exp.cli import main
 from mujoco_exp.config import SACConfig
-from mujoco_exp.demos import FIELDS, read_demos, smoke_demos
+from mujoco_exp.demos import read_demos, smoke_demos
+from mujoco_exp.demos_file import FIELDS
 from mujoco_exp.sac import SAC
 from mujoco_exp.sb3 import ERBSAC
 

@@ -5,8 +5,8 @@ import pytest
 
 from toytree import METHODS, ToyConfig, expert_return, learning_curves, train
 from toytree.learner import LaneLearner, episode_uniforms, run_episodes
+from toytree.qtables import Replay
 from toytree.runs import train_lanes
-from toytree.tables import Replay
 
 SMALL = ToyConfig(branching=4, depth=4, iterations=12, sac_updates=2, rollouts=4)
 
