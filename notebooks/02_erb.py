@@ -16,6 +16,17 @@
 # %% [markdown]
 # # 2. ERB: expert transitions in the replay buffer
 #
+# **Learning objectives.** After this notebook you can
+# - say what a batch of expert replay bootstrapping (ERB) holds: a fraction $f$ of expert
+#   transitions beside the learner's own;
+# - compare ERB with plain MaxEntIRL on the paper's tree, in return per iteration;
+# - use the expert-fraction slider to say what ERB is at $f = 0$ and what a table of values
+#   cannot show at $f = 1$.
+#
+# **Prerequisites.** Notebook 1 (the tree, MaxEntIRL's two loops, the critic and policy steps);
+# what a replay buffer is.
+
+# %% [markdown]
 # In notebook 1 plain MaxEntIRL crawled (the table below shows it again: in this notebook's
 # budget it does not reach half of the expert's return): its critic can only value a leftmost
 # action after the policy has *taken* it, and on the paper's tree ($b = 10$) a uniform learner

@@ -16,6 +16,15 @@
 # %% [markdown]
 # # 5. The branching factor: harder exploration
 #
+# **Learning objectives.** After this notebook you can
+# - count how rare the expert's path is for a random learner as the branching factor $b$ grows;
+# - use the branching slider to compare MaxEntIRL, ERB and ERB+EQB from $b = 2$ to $b = 15$;
+# - read the recipes' gain over MaxEntIRL by branching factor, and say which part of an ERB
+#   batch does not depend on $b$.
+#
+# **Prerequisites.** Notebooks 1 to 3 (the tree, ERB, EQB).
+
+# %% [markdown]
 # The paper runs its toy with branching factor $b = 10$ and $b = 15$ (Section 6, Figure 2,
 # bottom row). More actions per node means sparser reward: a uniformly random learner stays on
 # the path for $k$ steps with probability $b^{-k}$. Exploration gets exponentially harder, and

@@ -16,6 +16,18 @@
 # %% [markdown]
 # # 6. MuJoCo: the same recipes on continuous control
 #
+# **Learning objectives.** After this notebook you can
+# - check that `mujoco_exp`, the repository's MuJoCo package, runs the very same recipe code as
+#   the tree (`toytree.recipes`);
+# - read the shipped Hopper results the way the paper's tables count them (iterations to 50%,
+#   70% and 90% of the expert), and the stability study that asks whether a learner stays there;
+# - say what a learned reward is worth to a fresh learner trained on it;
+# - start a short live run and read its report.
+#
+# **Prerequisites.** Notebooks 2 and 3 (ERB and EQB); SAC with neural networks (an actor, two
+# critics, an entropy temperature) at the level of the paper's Section 3.
+
+# %% [markdown]
 # The tree taught us *why* the recipes help. The paper's headline results are on MuJoCo
 # (Section 7): SAC as the inner loop of MaxEntIRL and $f$-IRL, with a neural reward $r(s)$, and
 # ERB and EQB added in a few lines. `mujoco_exp` is this repository's version, on gymnasium's
@@ -136,7 +148,7 @@ if not studies:
 # the same expert fraction on the tree with its slider.
 
 # %%
-from mujoco_exp.report import FINAL_WINDOW, load_groups
+from mujoco_exp.results import FINAL_WINDOW, load_groups
 
 fraction_dir = shipped / "Hopper-v5-erb-fraction"
 if any(fraction_dir.glob("*/seed*/metrics.csv")):
@@ -188,7 +200,8 @@ else:
 # the slope of the critic loss per iteration. The sentences after it are computed from them.
 
 # %%
-from mujoco_exp.report import first_reach, load_groups, loss_slope, stays_fraction
+from mujoco_exp.report import loss_slope, stays_fraction
+from mujoco_exp.results import first_reach, load_groups, paper_iterations
 
 stability_dir = shipped / "Hopper-v5-eqb-stability"
 stability = {}
@@ -238,13 +251,13 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
             "(mean over seeds)."
         )
     if "maxentirl/erb+eqb" in stability:
-        paper_first = mj_studies.paper_iterations(groups[0].env)["erb+eqb"][0.9]
+        paper_first, _ = paper_iterations(groups[0].env)["erb+eqb"][0.9]
         ours_first = stability["maxentirl/erb+eqb"]["first"]
         print(
-            f"The paper's ERB+EQB (Hopper-v2) first reaches 90% at iteration {paper_first}; ours "
-            "(the paper variant) at "
+            f"The paper's ERB+EQB (Hopper-v2) first reaches 90% at iteration {paper_first:.0f}; "
+            "ours (the paper variant) at "
             + ", ".join("never" if np.isnan(f) else f"{f:.0f}" for f in ours_first)
-            + f": sooner on every seed: {all(f < paper_first.value for f in ours_first)}."
+            + f": sooner on every seed: {all(f < paper_first for f in ours_first)}."
         )
 else:
     print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")

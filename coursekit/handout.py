@@ -1,0 +1,224 @@
+"""Handouts: a two-page PDF per lecture notebook and a PDF of the whole book, offline.
+
+Page 1 of a handout is the notebook's title, its learning objectives and prerequisites and its
+displayed equations; page 2 its key figure and its questions for the room. The key figure is
+the first position of the notebook's slider panel (or its first figure, where it has no
+slider); the questions are the lecture plan's (``book/lecture.md``, the "ask" column of its
+plan at a glance) and the prompts of the notebook's "Try this" items, without their hints.
+The notebook is executed first (``COURSE_SMOKE=1`` in the environment executes it at the
+smoke size), and the pages are printed by Debian's Chromium through Playwright, with every
+request that is not for a local file refused. A page whose text would not fit is set in a
+smaller font until it does, so a handout is two pages whatever its notebook holds.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import jupytext
+import nbformat
+from nbclient import NotebookClient
+
+from coursekit import BOOK_DIR, NOTEBOOK_DIR
+from coursekit.student import DETAILS, TRY_THIS
+from toytree.errors import UserError
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = ["--no-sandbox", "--headless", "--disable-gpu", "--disable-background-networking"]
+MATHJAX = BOOK_DIR / "_vendor" / "mathjax" / "tex-svg.js"
+DISPLAY_MATH = re.compile(r"\$\$(.+?)\$\$|(\\begin\{(align\*?|equation\*?)\}.+?\\end\{\3\})", re.S)
+OBJECTIVES = "**Learning objectives.**"
+WIDGET = "application/vnd.jupyter.widget-view+json"
+
+STYLE = """
+@page { size: A4; margin: 14mm; }
+body { font-family: "DejaVu Sans", sans-serif; margin: 0; }
+.page { height: 268mm; overflow: hidden; break-after: page; font-size: 11pt; }
+.page:last-child { break-after: auto; }
+h1 { font-size: 1.6em; margin: 0 0 0.4em; } h2 { font-size: 1.15em; margin: 0.8em 0 0.3em; }
+.equation { margin: 0.35em 0; } .figure img { max-width: 100%; max-height: 150mm; }
+li { margin: 0.15em 0; } footer { color: #555; font-size: 0.8em; margin-top: 0.6em; }
+"""
+# Shrinks a page's font until its content fits the page's box (MathJax has set the math).
+FIT = """async () => {
+    await MathJax.startup.promise;
+    for (const page of document.querySelectorAll(".page")) {
+        let size = 11;
+        while (page.scrollHeight > page.clientHeight && size > 5) {
+            size -= 0.5;
+            page.style.fontSize = size + "pt";
+        }
+        if (page.scrollHeight > page.clientHeight) return false;
+    }
+    return true;
+}"""
+
+
+def markdown_html(text: str) -> str:
+    """The little Markdown a handout shows (paragraphs, ``-`` lists, bold, code) as HTML;
+    ``$...$`` is left for MathJax."""
+    out = []
+    for block in re.split(r"\n\s*\n", text.strip()):
+        items = re.split(r"^- ", block, flags=re.M)
+        inline = [format_inline(" ".join(item.split())) for item in items]
+        if len(items) > 1:
+            head = f"<p>{inline[0]}</p>" if inline[0] else ""
+            out.append(head + "<ul>" + "".join(f"<li>{i}</li>" for i in inline[1:]) + "</ul>")
+        else:
+            out.append(f"<p>{inline[0]}</p>")
+    return "\n".join(out)
+
+
+def format_inline(text: str) -> str:
+    text = html.escape(text, quote=False)
+    text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", text)
+    return re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
+
+
+def lecture_questions(number: int) -> list[str]:
+    """The lecture plan's questions for notebook ``number`` (its row of the plan at a
+    glance), one per question mark."""
+    for line in (BOOK_DIR / "lecture.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 4 and cells[1].startswith(f"notebook {number}:"):
+            asked = re.findall(r"[^?]+\?", cells[3])
+            return [q.strip()[0].upper() + q.strip()[1:] for q in asked]
+    return []
+
+
+def try_this_prompts(notebook: nbformat.NotebookNode) -> list[str]:
+    """Each "Try this" item's prompt: its text before its Hint and Solution blocks."""
+    for cell in notebook.cells:
+        if cell.cell_type == "markdown" and TRY_THIS.search(cell.source):
+            items = re.split(r"^\d+\. ", DETAILS.sub("", cell.source), flags=re.M)[1:]
+            return [" ".join(item.split()) for item in items]
+    return []
+
+
+def key_figure(notebook: nbformat.NotebookNode) -> tuple[str, str] | None:
+    """(MIME type, base64 data) of the slider panel's picture, else of the first figure."""
+    outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    ranked = sorted(outputs, key=lambda o: WIDGET not in o.get("data", {}))
+    for output in ranked:
+        data = output.get("data", {})
+        if "image/svg+xml" in data:
+            svg = data["image/svg+xml"]
+            svg = "".join(svg) if isinstance(svg, list) else svg
+            return "image/svg+xml", base64.b64encode(svg.encode()).decode("ascii")
+        if "image/png" in data:
+            return "image/png", data["image/png"].replace("\n", "")
+    return None
+
+
+def handout_html(name: str, notebook: nbformat.NotebookNode) -> str:
+    """The two pages of the executed ``notebook`` as one HTML document."""
+    markdown = [c.source for c in notebook.cells if c.cell_type == "markdown"]
+    opening = next((m for m in markdown if OBJECTIVES in m), None)
+    if opening is None:
+        raise UserError(f"notebooks/{name}.py has no {OBJECTIVES} cell under its title")
+    title, _, objectives = opening.partition("\n")
+    taught = [m for m in markdown if m is not opening and not TRY_THIS.search(m)]
+    equations = [m.group(1) or m.group(2) for text in taught for m in DISPLAY_MATH.finditer(text)]
+    figure = key_figure(notebook)
+    questions = lecture_questions(int(name[:2])) + try_this_prompts(notebook)
+    page1 = (
+        f"<h1>{format_inline(title.lstrip('# '))}</h1>{markdown_html(objectives)}"
+        "<h2>Equations</h2>"
+        + "".join(f'<div class="equation">$${e.strip()}$$</div>' for e in equations)
+        + ("" if equations else "<p>This notebook displays no equation.</p>")
+    )
+    image = f'<img src="data:{figure[0]};base64,{figure[1]}">' if figure else "<p>No figure.</p>"
+    page2 = (
+        f'<h2>Key figure</h2><div class="figure">{image}</div><h2>Questions for the room</h2>'
+        "<ol>" + "".join(f"<li>{format_inline(q)}</li>" for q in questions) + "</ol>"
+        f"<footer>From notebooks/{name}.ipynb; run it for the live figure.</footer>"
+    )
+    return (
+        '<!DOCTYPE html><html><head><meta charset="utf-8">'
+        f"<title>{html.escape(name)}</title><style>{STYLE}</style><script>"
+        'window.MathJax = {tex: {inlineMath: [["$", "$"]], displayMath: [["$$", "$$"]]}};'
+        f'</script><script src="{MATHJAX.as_uri()}"></script></head><body>'
+        f'<section class="page">{page1}</section><section class="page">{page2}</section>'
+        "</body></html>"
+    )
+
+
+def execute(name: str) -> nbformat.NotebookNode:
+    """The notebook ``name``, executed from its jupytext source in ``notebooks/``."""
+    path = NOTEBOOK_DIR / f"{name}.py"
+    if not path.is_file():
+        raise UserError(f"no such notebook source: {path}")
+    notebook = jupytext.read(path)
+    client = NotebookClient(
+        notebook,
+        timeout=900,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(NOTEBOOK_DIR)}},
+    )
+    client.execute()
+    return notebook
+
+
+def page_count(pdf: Path) -> int:
+    """The number of pages of a PDF that Chromium wrote (its page objects are not compressed)."""
+    return len(re.findall(rb"/Type\s*/Page\b", pdf.read_bytes()))
+
+
+def print_pdf(page, url: str, pdf: Path, fit: bool) -> None:
+    """Open ``url`` in ``page`` (local files only) and print it to ``pdf``."""
+    page.goto(url, wait_until="load", timeout=300_000)
+    if fit and not page.evaluate(FIT):
+        raise UserError(f"{url}: a page does not fit even at 5 pt")
+    if not fit:
+        page.evaluate("async () => { if (window.MathJax) await MathJax.startup.promise; }")
+    page.pdf(path=str(pdf), format="A4", print_background=True)
+
+
+def build_book_html(out: Path) -> Path:
+    """The book as one HTML page (``jupyter-book build book --builder singlehtml``)."""
+    jupyter_book = Path(sys.executable).with_name("jupyter-book")
+    command = [str(jupyter_book), "build", str(BOOK_DIR), "--builder", "singlehtml"]
+    done = subprocess.run(
+        [*command, "--path-output", str(out)], capture_output=True, text=True, check=False
+    )
+    if done.returncode != 0:
+        raise UserError(f"the book did not build: {(done.stdout + done.stderr)[-400:]}")
+    return out / "_build" / "singlehtml" / "index.html"
+
+
+def build(
+    out: Path, names: tuple[str, ...], book: bool = True
+) -> Iterator[tuple[Path, int, float]]:
+    """Write ``out/NAME.pdf`` for each notebook and ``out/book.pdf``; yields each PDF's path,
+    page count and seconds (executing or building included)."""
+    from playwright.sync_api import sync_playwright
+
+    if not CHROMIUM.exists():
+        raise UserError(f"{CHROMIUM} is not installed (run .ci/course-setup as root)")
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="course-handout-") as work, sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        page = browser.new_page()
+        # Offline by construction: a request for anything but a local file is refused.
+        page.route(re.compile(r"^(?!file:|data:|blob:)"), lambda route: route.abort())
+        for name in names:
+            start = time.perf_counter()
+            source = Path(work) / f"{name}.html"
+            source.write_text(handout_html(name, execute(name)))
+            pdf = out / f"{name}.pdf"
+            print_pdf(page, source.as_uri(), pdf, fit=True)
+            yield pdf, page_count(pdf), time.perf_counter() - start
+        if book:
+            start = time.perf_counter()
+            index = build_book_html(Path(work) / "book")
+            print_pdf(page, index.as_uri(), out / "book.pdf", fit=False)
+            yield out / "book.pdf", page_count(out / "book.pdf"), time.perf_counter() - start
+        browser.close()
