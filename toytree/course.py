@@ -12,14 +12,19 @@ from __future__ import annotations
 import base64
 import html
 import io
+import json
 import math
 import os
+import struct
 import time
+import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from matplotlib.figure import Figure
+
+from toytree import style
 
 SMOKE_ENV = "COURSE_SMOKE"
 
@@ -42,38 +47,73 @@ def sized(full: Any, smoke: Any) -> Any:
     return smoke if smoke_mode() else full
 
 
-# Figures are drawn at this many pixels per inch and shown one figure pixel per screen pixel:
-# a panel figure (``plots.PANEL_FIGSIZE``) is 1200 x 465 pixels, sharp on a 1280 x 720
-# projector, and its 10-point text is 21 pixels high.
+# A figure inch is shown as this many CSS pixels at the reference layout (a panel figure,
+# ``plots.PANEL_FIGSIZE``, is then 1200 pixels wide), and its PNG holds twice as many pixels, so
+# it stays sharp when the figure fills a wider window or the browser zooms in. Every figure is
+# shown 100% of its column wide: it grows with the window and with the zoom.
 DISPLAY_DPI = 150
+PNG_DPI = 2 * DISPLAY_DPI
+# The PNG text chunk holding ``style.readability`` of the figure and PNG_DPI, read by the tests.
+READABILITY_KEY = "course-readability"
 
-# Larger slider text and a bordered caption table, for the back row of a lecture hall.
+# Larger slider text, a handle that stands out from its track, and a bordered caption table
+# that wraps rather than being cut when the browser zooms in, for the back row of a lecture hall.
 PANEL_CSS = """<style>
 .course-slider-panel .widget-label, .course-slider-panel .widget-readout { font-size: 18px; }
-.course-panel-caption table { border-collapse: collapse; margin-top: 4px; font-size: 15px; }
-.course-panel-caption th, .course-panel-caption td { border: 1px solid #777; padding: 2px 8px; }
+.course-slider-panel .widget-slider .noUi-handle {
+  background: #0072B2; border: 2px solid #000000; }
+.course-slider-panel .widget-slider .noUi-target { background: #c8c8c8; border-color: #555555; }
+.course-panel-caption .widget-html-content { white-space: normal; overflow-x: auto; }
+.course-panel-caption table { border-collapse: collapse; margin-top: 4px; font-size: 16px;
+  max-width: 100%; }
+.course-panel-caption th, .course-panel-caption td { border: 1px solid #777; padding: 2px 8px;
+  white-space: normal; }
+.course-figure { width: 100%; height: auto; }
 </style>"""
 
 
-def figure_png(fig: Figure, dpi: int = DISPLAY_DPI) -> bytes:
-    """The figure as PNG bytes (figures here are plain ``Figure`` objects, outside pyplot, so
-    no backend is involved and nothing is left open)."""
+def figure_png(fig: Figure) -> bytes:
+    """The figure in the shared style (``style.finish``) as PNG bytes at ``PNG_DPI``, with its
+    ``style.readability`` in a text chunk (figures here are plain ``Figure`` objects, outside
+    pyplot, so no backend is involved and nothing is left open)."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)  # fixed margins: a tight bbox doubles the time
-    return buffer.getvalue()
+    style.finish(fig).savefig(buffer, format="png", dpi=PNG_DPI)
+    facts = json.dumps({**style.readability(fig), "dpi": PNG_DPI}).encode("latin-1")
+    return with_text_chunk(buffer.getvalue(), READABILITY_KEY, facts)
 
 
-def figure_width_px(fig: Figure, dpi: int = DISPLAY_DPI) -> int:
-    """The width in pixels of ``figure_png(fig, dpi)``, the width it is shown at."""
-    return int(round(fig.get_figwidth() * dpi))
+def with_text_chunk(png: bytes, key: str, value: bytes) -> bytes:
+    """``png`` with a tEXt chunk ``key``: ``value`` before its IEND chunk (PNG spec, 11.3.4.3);
+    written after the figure is drawn, when its tick labels exist."""
+    body = b"tEXt" + key.encode("latin-1") + b"\0" + value
+    chunk = struct.pack(">I", len(body) - 4) + body + struct.pack(">I", zlib.crc32(body))
+    iend = png.rindex(b"IEND") - 4
+    return png[:iend] + chunk + png[iend:]
 
 
-def show(fig: Figure) -> Any:
-    """Display a figure as a PNG in a notebook (the same picture the book and tests see), one
-    figure pixel per screen pixel (narrower screens shrink it; none enlarges it)."""
-    from IPython.display import Image
+def png_html(png: bytes) -> str:
+    """An ``img`` element showing ``png`` 100% of its column wide (``.course-figure``)."""
+    data = base64.b64encode(png).decode("ascii")
+    return f"<img class='course-figure' alt='figure' src='data:image/png;base64,{data}'/>"
 
-    return Image(figure_png(fig), width=figure_width_px(fig))
+
+class ShownFigure:
+    """A figure as a notebook shows it: HTML that fills the column (JupyterLab, Voila and the
+    book prefer it), and the PNG itself for every other reader."""
+
+    def __init__(self, png: bytes) -> None:
+        self.png = png
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> dict:
+        return {
+            "text/html": PANEL_CSS + png_html(self.png),
+            "image/png": base64.b64encode(self.png).decode("ascii"),
+        }
+
+
+def show(fig: Figure) -> ShownFigure:
+    """Display a figure in a notebook: the same PNG the book and tests see, filling the column."""
+    return ShownFigure(figure_png(fig))
 
 
 def paper_vs_toy(paper: str, toy: Sequence[str]) -> Any:
@@ -147,7 +187,9 @@ class SliderPanel:
         self.draw = draw
         self.redraw_seconds: list[float] = []
         self.image = widgets.Image(format="png")
-        self.image.layout.max_width = "100%"
+        self.image.layout.width = "100%"
+        self.image.layout.height = "auto"
+        self.image.add_class("course-figure")
         self.caption = widgets.HTML()
         self.caption.add_class("course-panel-caption")
         style = widgets.HTML(PANEL_CSS)
@@ -161,7 +203,6 @@ class SliderPanel:
         start = time.perf_counter()
         fig, caption = self.draw(self.slider.value)
         self.image.value = figure_png(fig)
-        self.image.layout.width = f"{figure_width_px(fig)}px"
         self.caption.value = caption
         self.redraw_seconds.append(time.perf_counter() - start)
 
@@ -176,8 +217,7 @@ class SliderPanel:
             f"<div class='course-slider-panel-static'><p><em>A static picture of the slider's "
             f"starting position ({self.slider.description} = {self.slider.value}). To move "
             f"the slider, run this notebook: <code>jupyter lab notebooks/</code>.</em></p>"
-            f"{PANEL_CSS}<img alt='figure' src='data:image/png;base64,{png}'"
-            f" style='max-width: 100%; width: {self.image.layout.width}'/>"
+            f"{PANEL_CSS}{png_html(self.image.value)}"
             f"<div class='course-panel-caption'>{self.caption.value}</div></div>"
         )
         return bundle

@@ -17,13 +17,12 @@ from matplotlib.figure import Figure
 
 from toytree import course_curves, expert_return, meta_policy, recipes
 from toytree.experiments import SHAKY_METHODS, TREE_METHODS, Curves
+from toytree.style import EXPERT_STYLE, LABELS, cycle_style, finish, method_style
 
 if TYPE_CHECKING:  # annotations only: the figures do not need the notebook runtime
     from toytree import Snapshot, ToyConfig, TrainResult, TreeMDP
     from toytree.course import Drawing
 
-COLORS = {"maxentirl": "tab:blue", "erb": "tab:orange", "erb+eqb": "tab:green", "bc": "tab:red"}
-LABELS = {"maxentirl": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB", "bc": "BC"}
 # A slider panel's figure, in inches: with the slider and the caption table it fits one
 # 1280 x 720 screen at ``course.DISPLAY_DPI``.
 PANEL_FIGSIZE = (8.0, 3.1)
@@ -33,8 +32,9 @@ def band(ax, curves: np.ndarray, method: str) -> None:
     """Mean over seeds with a shaded band of one standard deviation (as in the paper)."""
     mean, std = curves.mean(axis=0), curves.std(axis=0)
     x = np.arange(len(mean))
-    ax.plot(x, mean, color=COLORS[method], label=LABELS[method], lw=1.5)
-    ax.fill_between(x, mean - std, mean + std, color=COLORS[method], alpha=0.25, lw=0)
+    style = method_style(method)
+    ax.plot(x, mean, label=LABELS.get(method, method), lw=2.5, **style)
+    ax.fill_between(x, mean - std, mean + std, color=style["color"], alpha=0.2, lw=0)
 
 
 def tree_figure(curves: Curves, branchings, policy_lrs, expert: float, path: str) -> None:
@@ -50,14 +50,13 @@ def tree_figure(curves: Curves, branchings, policy_lrs, expert: float, path: str
                     curves.select(experiment="tree", branching=b, policy_lr=lr, method=method),
                     method,
                 )
-            ax.axhline(expert, color="gray", ls="--", lw=1, label="expert")
+            ax.axhline(expert, lw=2, label="expert", **EXPERT_STYLE)
             ax.set_title(f"b = {b},  $\\eta_\\pi$ = {lr:g}")
             if row == len(branchings) - 1:
                 ax.set_xlabel("iteration")
             if col == 0:
                 ax.set_ylabel("return")
-    axes[0, 0].legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    axes[0, 0].legend(loc="lower right")
     save(fig, path)
 
 
@@ -67,17 +66,17 @@ def shaky_figure(curves: Curves, shaky: float, policy_lr: float, expert: float, 
     ax = fig.subplots()
     for method in SHAKY_METHODS:
         band(ax, curves.select(experiment="shaky", method=method), method)
-    ax.axhline(expert, color="gray", ls="--", lw=1, label="expert (clean)")
+    ax.axhline(expert, lw=2, label="expert (clean)", **EXPERT_STYLE)
     ax.set_title(f"shaky hands: p = {shaky:g}, parent action, $\\eta_\\pi$ = {policy_lr:g}")
     ax.set_xlabel("iteration")
     ax.set_ylabel("return")
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    ax.legend(loc="best")  # BC's plateau and MaxEntIRL's climb leave no fixed corner free
     save(fig, path)
 
 
 def save(fig: Figure, path: str) -> None:
-    fig.savefig(path, dpi=110)
+    """Write a figure of ``results/`` with the shared style's floors (``style.finish``)."""
+    finish(fig).savefig(path, dpi=110)
 
 
 # --------------------------------------------------------------------------------------------
@@ -91,18 +90,17 @@ def plot_curves(ax: Axes, curve_sets: dict[str, np.ndarray], expert: float, titl
     dashed: the layout of the paper's toy figures."""
     for method, curve_set in curve_sets.items():
         band(ax, curve_set, method)
-    ax.axhline(expert, color="grey", linestyle="--", linewidth=1, label="expert")
+    ax.axhline(expert, linewidth=2, label="expert", **EXPERT_STYLE)
     ax.set_xlabel("iteration")
     ax.set_ylabel("true return")
     ax.set_ylim(-0.1, expert * 1.05 + 0.1)
     ax.set_title(title)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(loc="upper left")
 
 
 def curves_drawing(curve_sets: dict[str, np.ndarray], expert: float, title: str) -> Drawing:
     """The curves of several methods (see ``plot_curves``) and their summary table."""
     fig = Figure(figsize=PANEL_FIGSIZE)
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.9)
     plot_curves(fig.subplots(), curve_sets, expert, title)
     return fig, course_curves.curves_summary(curve_sets, expert)
 
@@ -125,14 +123,15 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
     closed-form maximiser (Eq. 21) and value (Eq. 10) marked on each curve."""
     w = np.linspace(0.0, 1.0, 1001)[1:-1]
     fig = Figure(figsize=(6.5, 3.6))
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.14, top=0.91)
     ax = fig.subplots()
-    for gap in q_gaps:
+    for k, gap in enumerate(q_gaps):
         q_expert = q_policy + gap
         (line,) = ax.plot(
             w,
             meta_policy.meta_policy_objective(w, q_policy, q_expert, alpha),
             label=f"$Q_m(s',a'_E) - Q_m(s',\\tilde a') = {gap:g}$",
+            lw=2.5,
+            **{**cycle_style(k), "marker": None},
         )
         w_star = float(recipes.eqb_mixing_weight(q_expert, q_policy, alpha))
         v_star = float(recipes.eqb_value(q_expert, q_policy, alpha))
@@ -140,7 +139,7 @@ def meta_policy_figure(q_policy: float, q_gaps: Sequence[float], alpha: float) -
     ax.set_xlabel("w, the probability of the policy's action $\\tilde a'$")
     ax.set_ylabel("meta-policy objective (Eq. 9)")
     ax.set_title("dots: closed-form $w$ (Eq. 21) and $V_{EQB}$ (Eq. 10)")
-    ax.legend(fontsize=8)
+    ax.legend()
     return fig
 
 
@@ -204,7 +203,6 @@ def tree_picture(
         raise ValueError(f"colour_by must be 'policy' or 'q', got {colour_by!r}")
     if ax is None:
         fig = Figure(figsize=(7, 3.8))
-        fig.subplots_adjust(left=0.11, right=0.99, bottom=0.04, top=0.91)
         ax = fig.subplots()
     fig = ax.figure
     lines = LineCollection(
@@ -217,37 +215,42 @@ def tree_picture(
         *np.vstack([parent_xy[path][:1], child_xy[path]]).T,
         "o",
         mfc="none",
-        mec="red",
-        ms=7,
+        mec=EXPERT_STYLE["color"],
+        mew=2,
+        ms=9,
         label="expert's path",
     )
     ax.autoscale()
     ax.set_yticks(-np.arange(mdp.depth + 1), [f"level {k}" for k in range(mdp.depth + 1)])
     ax.set_xticks([])
     ax.set_title(f"iteration {snapshot.iteration}: edges coloured by {label}")
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(loc="lower right")
     fig.colorbar(lines, ax=ax, label=label)
     return fig
 
 
 def learning_tree_drawing(
-    mdp: TreeMDP, result: TrainResult, iteration: int, colour_by: str = "policy"
+    mdp: TreeMDP,
+    result: TrainResult,
+    iteration: int,
+    colour_by: str = "policy",
+    method: str = "maxentirl",
 ) -> Drawing:
-    """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``) beside its
-    true-return curve, with the leftmost-action probabilities along the path as the caption."""
-    fig = Figure(figsize=PANEL_FIGSIZE)
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.15, top=0.9, wspace=0.25)
+    """The tree coloured by the learner at ``iteration`` (a snapshot of ``result``, trained with
+    ``method``) beside its true-return curve, with the leftmost-action probabilities along the
+    path as the caption."""
+    fig = Figure(figsize=PANEL_FIGSIZE, layout="constrained")
     tree_ax, curve_ax = fig.subplots(1, 2, width_ratios=[1.6, 1])
     snapshot = result.snapshots[iteration]
     tree_picture(mdp, snapshot, colour_by, ax=tree_ax)
-    curve_ax.plot(result.returns, color="tab:green")
-    curve_ax.axvline(iteration, color="black", linewidth=1)
-    curve_ax.axhline(mdp.depth, color="grey", linestyle="--", linewidth=1, label="expert")
+    curve_ax.plot(result.returns, lw=2.5, label=LABELS.get(method, method), **method_style(method))
+    curve_ax.axvline(iteration, color="black", linewidth=2)
+    curve_ax.axhline(mdp.depth, linewidth=2, label="expert", **EXPERT_STYLE)
     curve_ax.set_ylim(0, mdp.depth * 1.05)
     curve_ax.set_xlabel("iteration")
     curve_ax.set_ylabel("true return")
     curve_ax.set_title(f"return {result.returns[iteration]:.2f} at iteration {iteration}")
-    curve_ax.legend(fontsize=8)
+    curve_ax.legend()
     pi_left = snapshot.policy(mdp.first_node[: mdp.depth])[:, 0]
     levels = "".join(f"<td>{k}</td>" for k in range(mdp.depth))
     probabilities = "".join(f"<td>{p:.2f}</td>" for p in pi_left)
