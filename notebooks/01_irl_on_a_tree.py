@@ -16,6 +16,18 @@
 # %% [markdown]
 # # 1. Inverse RL on a tree
 #
+# **Learning objectives.** After this notebook you can
+# - say what inverse RL learns from demonstrations, and name the two loops of maximum-entropy
+#   inverse RL (MaxEntIRL);
+# - step the tree MDP through its Gymnasium interface and read an expert's demonstration;
+# - read the tabular learner's three updates (reward, critic, policy), and use the iteration
+#   slider to say which level of the expert's path the learner gets right first, and why;
+# - check the learner's values against the exact ones, computed by dynamic programming.
+#
+# **Prerequisites.** Python and NumPy; a Markov decision process, a policy, a return and a
+# Q-value, as in any first course on reinforcement learning. No earlier notebook.
+
+# %% [markdown]
 # Inverse RL learns a reward from an expert's demonstrations, and a policy that is good under
 # that reward. The inverse RL method this course starts from is **MaxEntIRL** (maximum-entropy
 # inverse RL, Ziebart et al., 2008): it assumes the expert is soft-optimal (it maximises

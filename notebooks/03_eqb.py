@@ -16,6 +16,19 @@
 # %% [markdown]
 # # 3. EQB: bootstrapping the critic with the expert's next action
 #
+# **Learning objectives.** After this notebook you can
+# - derive the critic target of expert Q bootstrapping (EQB) from a policy that mixes the
+#   learner's and the expert's next action: its closed-form weight and its log-sum-exp value,
+#   and check both numerically;
+# - state the bounds of the soft maximum and what they guarantee for the target;
+# - use the $\eta_\pi$ slider to say whether EQB helps more with a slow or with a fast policy;
+# - read which part of EQB does the work on the tree, and what it accelerates on MuJoCo's
+#   Hopper task.
+#
+# **Prerequisites.** Notebooks 1 and 2 (SAC's critic target, ERB's batches and the expert's next
+# action they carry); the softmax and the log-sum-exp function.
+
+# %% [markdown]
 # SAC's critic target (Eq. 1) values the next state $s'$ with the action the **policy** would
 # take there,
 #

@@ -16,6 +16,18 @@
 # %% [markdown]
 # # 4. Shaky hands: behaviour cloning against dynamics-aware IRL
 #
+# **Learning objectives.** After this notebook you can
+# - describe the shaky-hands dynamics: random executed actions and the action that climbs back;
+# - compare behaviour cloning (BC: copying the expert's action state by state) with MaxEntIRL,
+#   ERB and ERB+EQB, and check the paper's claim against the measured plateaus;
+# - read what each learner does off the expert's path, and what changes when reaching a leaf
+#   ends the episode;
+# - use the shaky slider to say when BC is enough.
+#
+# **Prerequisites.** Notebooks 1 to 3; supervised learning (a classifier fitted to labelled
+# examples).
+
+# %% [markdown]
 # Isn't ERB just behaviour cloning (BC) with extra steps? Section 4.1 answers with a variant of
 # the tree where the **learner** has shaky hands: with probability 0.2 its executed action is a
 # uniformly random one instead of its choice, and one extra action climbs back to the parent, so
