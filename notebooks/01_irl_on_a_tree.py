@@ -170,7 +170,7 @@ from IPython.display import HTML, display
 
 tree_panel = course.SliderPanel(
     widgets.SelectionSlider(
-        options=snapshot_iterations, value=snapshot_iterations[-1], description="iteration"
+        options=snapshot_iterations, value=snapshot_iterations[0], description="iteration"
     ),
     lambda iteration: plots.learning_tree_drawing(small, result, iteration),
 )

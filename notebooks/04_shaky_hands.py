@@ -273,7 +273,7 @@ def shaky_config(shaky: float) -> ToyConfig:
 
 course.precompute(SHAKY, lambda p: course_curves.method_curves(shaky_config(p), METHODS, SEEDS))
 shaky_panel = course.SliderPanel(
-    widgets.SelectionSlider(options=SHAKY, value=0.2, description="shaky"),
+    widgets.SelectionSlider(options=SHAKY, value=0.0, description="shaky"),
     lambda p: plots.comparison_drawing(
         shaky_config(p), METHODS, SEEDS, f"shaky hands {p:.1f}, b = 10"
     ),
