@@ -37,6 +37,8 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
     runs written before the diagnostics existed have no such columns and are left out."""
     from matplotlib.figure import Figure
 
+    from toytree.style import method_style
+
     written = []
     for env in sorted({g.env for g in groups}):
         members = [g for g in groups if g.env == env and "expert_td2" in g.metrics]
@@ -45,7 +47,7 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
         fig = Figure(figsize=(15, 7.5))
         axes = fig.subplots(2, 3)
         for ax, (title, columns, log) in zip(axes.flat, DIAGNOSTIC_PANELS, strict=True):
-            for colour, g in enumerate(members):
+            for g in members:
                 m = dict(g.metrics)
                 m["reward_contrast"] = m["reward_expert_mean"] - m["reward_learner_mean"]
                 for style, column in zip(("-", "--"), columns, strict=False):
@@ -56,23 +58,26 @@ def plot_diagnostics(groups: list[Group], out: Path) -> list[Path]:
                         if np.isfinite(m[column]).any()
                         else np.full(len(x), np.nan),
                         style,
-                        color=f"C{colour}",
+                        color=method_style(g.method)["color"],
+                        marker=method_style(g.method)["marker"],
                         label=g.method if style == "-" else None,
                     )
-            ax.set_title(title, fontsize=9)
+            ax.set_title(title)
             ax.set_xlabel("iteration")
             ax.xaxis.get_major_locator().set_params(integer=True)
             if log:
                 ax.set_yscale("log")
-        axes.flat[0].legend(fontsize=7)
+        axes.flat[0].legend()
         written.append(save_figure(fig, out / f"{env}-diagnostics.png"))
     return written
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
-    """Lay out and write a report figure."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    """Write a report figure in the shared style of both packages (``toytree.style.finish``:
+    type and lines sized for the width it is shown at, then laid out)."""
+    from toytree.style import finish
+
+    finish(fig).savefig(path, dpi=110)
     return path
 
 
@@ -81,6 +86,8 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
     and one standard deviation over its seeds, against the expert level: the demonstrations'
     average return (the paper's Table 2)."""
     from matplotlib.figure import Figure
+
+    from toytree.style import EXPERT_STYLE, method_style
 
     written = []
     for env in sorted({g.env for g in groups}):
@@ -92,14 +99,17 @@ def plot(groups: list[Group], out: Path) -> list[Path]:
                 x = np.arange(1, curves.shape[1] + 1)
                 mean, std = curves.mean(0), curves.std(0)
                 n = len(g.seeds)
-                ax.plot(x, mean, label=f"{g.method} ({n} seed{'s' if n > 1 else ''})")
-                ax.fill_between(x, mean - std, mean + std, alpha=0.2)
+                style = method_style(g.method)
+                ax.plot(
+                    x, mean, lw=2.5, label=f"{g.method} ({n} seed{'s' if n > 1 else ''})", **style
+                )
+                ax.fill_between(x, mean - std, mean + std, color=style["color"], alpha=0.2)
             expert = next(g.expert for g in groups if g.env == env)
-            ax.axhline(expert, color="k", ls="--", lw=1, label="expert (demonstrations' return)")
+            ax.axhline(expert, lw=2, label="expert (demonstrations' return)", **EXPERT_STYLE)
             ax.set_title(f"{env}: {'deterministic' if kind == 'det' else 'stochastic'} return")
             ax.set_xlabel("iteration (5000 SAC env steps each)")
             ax.xaxis.get_major_locator().set_params(integer=True)
         axes[0].set_ylabel("return")
-        axes[0].legend(fontsize=8)
+        axes[0].legend()
         written.append(save_figure(fig, out / f"{env}.png"))
     return written

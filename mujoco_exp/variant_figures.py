@@ -30,10 +30,6 @@ VARIANT_GROUPS = (
     ("the temperature", ("alpha_E=0.2", "auto alpha")),
     ("the reward", ("frozen r",)),
 )
-# Okabe and Ito's colour-blind-safe palette (black is the reference), a line style each
-PALETTE = ("#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7", "#0072B2")
-STYLES = ("--", "-.", ":", (0, (5, 1, 1, 1)), (0, (1, 1)), (0, (3, 1, 1, 1, 1, 1)))
-MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")
 FONT = 15  # points, at the figure's own size; the figure is drawn at DPI for the screen
 DPI = 100
 LINE = 2.5
@@ -76,18 +72,17 @@ def off_scale(curves: dict[str, np.ndarray]) -> tuple[float, set[str]]:
 
 
 def _style(tag: str) -> dict:
-    """The reference in solid black; every other variant a colour, a line style and a marker of
-    its own, the same in every panel (its place in ``VARIANT_GROUPS``, then by name)."""
+    """The reference in ERB+EQB's style (``toytree.style``, as in every figure of both
+    packages); every other variant a colour, a line style and a marker of its own from the
+    shared cycle, the same in every panel (its place in ``VARIANT_GROUPS``, then by name)."""
+    from toytree import style
+
     if tag == REFERENCE:
-        return {"color": "black", "linestyle": "-", "marker": None}
+        return {**style.method_style("erb+eqb"), "marker": None}
     order = [t for _, tags in VARIANT_GROUPS for t in tags]
-    k = order.index(tag) if tag in order else len(order) + sum(map(ord, tag)) % len(MARKERS)
-    return {
-        "color": PALETTE[k % len(PALETTE)],
-        "linestyle": STYLES[k % len(STYLES)],
-        "marker": MARKERS[k % len(MARKERS)],
-        "markersize": 7,
-    }
+    markers = len(style.CYCLE_MARKERS)
+    k = order.index(tag) if tag in order else len(order) + sum(map(ord, tag)) % markers
+    return {**style.cycle_style(k), "markersize": 7}
 
 
 def _label(g: Group, same_seeds: bool) -> str:

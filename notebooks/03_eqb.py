@@ -187,7 +187,8 @@ eta_slider = widgets.FloatLogSlider(
     min=course.sized(-4, -4),
     max=course.sized(-1, -2),
     step=course.sized(0.5, 1.0),
-    description="eta_pi",
+    description="η<sub>π</sub>",
+    description_allow_html=True,
     readout_format=".1e",
 )
 ETAS = course.log_slider_positions(eta_slider)
