@@ -28,8 +28,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mujoco_exp.demos import expert_return, read_demos
+from mujoco_exp.demos import read_demos
 from mujoco_exp.envs import make_env
+from mujoco_exp.results import expert_return
 
 METHODS = ("sac", "erb", "erb+eqb")
 COLUMNS = ("method", "seed", "step", "det_return_mean", "det_return_std", "wall_s")

@@ -100,7 +100,8 @@ def _sweep(args: argparse.Namespace) -> None:
 
 
 def _report(args: argparse.Namespace) -> None:
-    from mujoco_exp.report import find_runs, report
+    from mujoco_exp.report import report
+    from mujoco_exp.results import find_runs
     from mujoco_exp.transfer import transfer_report
 
     transfer = transfer_report(args.runs, args.out, args.expert_return)

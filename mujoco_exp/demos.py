@@ -147,23 +147,6 @@ def expert_transitions(demos: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     }
 
 
-# The two expert returns in a demo file's metadata: the demonstrations' own average return,
-# which the paper's levels are shares of (its "Average Demonstration Performance", Table 2),
-# and a separate evaluation of the expert's deterministic policy on fresh episodes.
-DEMO_RETURN = "demo_return_mean"
-EVALUATED_RETURN = "expert_det_return_mean"
-
-
-def expert_return(path: str | Path, key: str = DEMO_RETURN) -> float | None:
-    """The expert return ``key`` (``DEMO_RETURN`` or ``EVALUATED_RETURN``) in a demo file's
-    metadata (``NAME.json`` beside ``NAME.npz``; either path may be given). None when absent."""
-    meta = Path(path).with_suffix(".json")
-    try:
-        return float(json.loads(meta.read_text())[key])
-    except (OSError, ValueError, KeyError, TypeError):  # TypeError: a .json that is a list
-        return None
-
-
 def smoke_demos(folder: str | Path, env_id: str, episodes: int) -> str:
     """Demos of a barely trained expert (a few hundred SAC steps), for tests and CI smoke runs
     where only the plumbing matters; returns the .npz path."""

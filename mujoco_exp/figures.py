@@ -15,7 +15,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from mujoco_exp.report import Group
+    from mujoco_exp.results import Group
 
 
 DIAGNOSTIC_PANELS = (

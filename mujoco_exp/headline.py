@@ -11,45 +11,37 @@ demonstrations' average return, our expert's in a fresh deterministic evaluation
 paper's demonstrations' average return (its Table 2).
 Only runs that hold all their configured iterations are counted; the others (still running,
 or stopped by a divergence guard, which leaves ``stopped.json``) are listed under the table.
+
+``paper_order`` and ``agreement`` set the paper's order of the methods beside ours, level by
+level (notebook 7's comparison).
 """
 
 from __future__ import annotations
 
-import json
-import math
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
-from mujoco_exp.report import (
+from mujoco_exp.report import paired_speedup, speedup
+from mujoco_exp.results import (
     FINAL_WINDOW,
     LEVELS,
+    PAPER_EXPERT,
     Group,
+    ahead_of,
     baseline_of,
-    find_runs,
     first_reach,
     fmt_iters,
+    level_firsts,
     load_groups,
-    paired_speedup,
-    still_going,
+    paper_cell,
+    paper_iterations,
+    split_finished,
+    task_of,
 )
-from mujoco_exp.run_folder import STOPPED_FILE
-from mujoco_exp.studies import metrics_rows
 from mujoco_exp.transfer import TransferResult, control_line, transfer_cell, transfer_results
 from toytree.errors import UserError
 
-# Iterations to recover 50 / 70 / 90% of the deterministic expert return, MaxEntIRL and its
-# recipes on the v2 tasks (the paper's Tables 3, 1 and 4); inf where it says "> N".
-PAPER_ITERATIONS: dict[str, dict[str, tuple[float, float, float]]] = {
-    "Hopper": {"none": (84, 126, math.inf), "erb": (41, 83, 140), "erb+eqb": (4, 7, 19)},
-    "HalfCheetah": {"none": (190, 245, 331), "erb": (183, 234, 299), "erb+eqb": (80, 115, 180)},
-    "Walker2d": {"none": (221, 296, math.inf), "erb": (134, 160, 207), "erb+eqb": (56, 88, 98)},
-    "Ant": {"none": (201, 242, math.inf), "erb": (114, 129, 165), "erb+eqb": (75, 93, 121)},
-}
-# The "> N" bounds of those inf entries, as printed in the paper.
-PAPER_CENSORED = {("Hopper", "none"): 200, ("Walker2d", "none"): 438, ("Ant", "none"): 284}
-# The paper's expert returns (its demonstrations' average return, v2 tasks: Table 2).
-PAPER_EXPERT = {"Hopper": 3497.89, "HalfCheetah": 12559.94, "Walker2d": 5283.72, "Ant": 5928.87}
 METHOD_NAMES = {"none": "{o}", "erb": "{o} + ERB", "erb+eqb": "{o} + ERB + EQB", "sqil": "SQIL"}
 OBJECTIVE_NAMES = {
     "maxentirl": "MaxEntIRL",
@@ -57,29 +49,13 @@ OBJECTIVE_NAMES = {
     "rkl": "f-IRL RKL",
     "js": "f-IRL JS",
 }
+# The pairs of the paper's methods whose order notebook 7 compares, the first ahead or not.
+PAIRS = (("erb+eqb", "erb"), ("erb", "none"), ("erb+eqb", "none"))
 
 
-def task_of(env: str) -> str:
-    """The paper's task name of a gymnasium env id ("Hopper-v5" -> "Hopper")."""
-    return env.split("-v")[0]
-
-
-def paper_cell(group: Group, level_index: int) -> float | None:
-    """The paper's iterations for this group's task, method and level; None where the paper
-    has no table for it (f-IRL, a variant of EQB, a task it did not run)."""
-    objective, _, rest = group.method.partition("/")
-    if objective != "maxentirl" or rest != group.bootstrap:  # variants carry "[...]"
-        return None
-    row = PAPER_ITERATIONS.get(task_of(group.env), {}).get(group.bootstrap)
-    return None if row is None else row[level_index]
-
-
-def paper_text(group: Group, value: float | None) -> str:
-    if value is None:
-        return "-"
-    if math.isinf(value):
-        return f"> {PAPER_CENSORED[(task_of(group.env), group.bootstrap)]}"
-    return str(int(value))
+def paper_text(cell: tuple[float, int] | None) -> str:
+    """A ``paper_cell`` as the table shows it: the number, "> N", or "-" where there is none."""
+    return "-" if cell is None else fmt_iters(*cell)
 
 
 def method_label(group: Group) -> str:
@@ -109,10 +85,7 @@ def speedup_cell(group: Group, groups: list[Group]) -> str:
     paper_ours, paper_base = paper_cell(group, 1), paper_cell(base, 1)
     if paper_ours is None or paper_base is None:
         return ours
-    if math.isinf(paper_base):
-        bound = PAPER_CENSORED[(task_of(base.env), base.bootstrap)]
-        return f"{ours} (paper > {bound / paper_ours:.2f}x)"
-    return f"{ours} (paper {paper_base / paper_ours:.2f}x)"
+    return f"{ours} (paper {speedup(*paper_base, *paper_ours)})"
 
 
 def headline_table(groups: list[Group], transfers: list[TransferResult] = ()) -> list[str]:
@@ -133,7 +106,7 @@ def headline_table(groups: list[Group], transfers: list[TransferResult] = ()) ->
     for g in groups:
         cells = []
         for k, level in enumerate(LEVELS):
-            cells += [level_cell(g, level), paper_text(g, paper_cell(g, k))]
+            cells += [level_cell(g, level), paper_text(paper_cell(g, k))]
         final = g.det[:, -FINAL_WINDOW:].mean(1) / g.expert
         paper_expert = PAPER_EXPERT.get(task_of(g.env))
         expert = f"{g.expert:.0f} ({g.expert_evaluated:.0f}"
@@ -146,23 +119,6 @@ def headline_table(groups: list[Group], transfers: list[TransferResult] = ()) ->
             + (f" {transfer_cell(g.method, g.env, transfers, g.expert)} |" if transfers else "")
         )
     return lines
-
-
-def split_finished(paths: list[str]) -> tuple[list[Path], list[str]]:
-    """The IRL run folders under ``paths`` that hold all their configured iterations, and a
-    line for each of the others: stopped by a guard (its ``stopped.json``), or still going."""
-    finished, unfinished = [], []
-    for run in find_runs(paths):
-        config = json.loads((run / "config.json").read_text())
-        wanted, done = config.get("iterations", 0), metrics_rows(run)
-        if (run / STOPPED_FILE).exists():
-            reason = json.loads((run / STOPPED_FILE).read_text())["reason"]
-            unfinished.append(f"- {run}: stopped after {done} of {wanted} iterations: {reason}")
-        elif still_going(run, config, done):
-            unfinished.append(f"- {run}: {done} of {wanted} iterations, not finished")
-        else:
-            finished.append(run)
-    return finished, unfinished
 
 
 def headline(paths: list[str]) -> str:
@@ -182,3 +138,49 @@ def headline(paths: list[str]) -> str:
     if unfinished:
         lines += ["", "Not counted:", *unfinished]
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class LevelOrder:
+    """The paper's methods at one level, the paper's runs beside ours: ERB+EQB's speed-up over
+    MaxEntIRL (``report.speedup``), and for each of ``PAIRS`` whether the first is ahead
+    (fewer iterations), as (the paper's, ours) (``results.ahead_of``: None, cannot tell)."""
+
+    level: float
+    paper_speedup: str
+    our_speedup: str
+    pairs: dict[tuple[str, str], tuple[bool | None, bool | None]]
+
+
+def paper_order(groups: list[Group]) -> list[LevelOrder]:
+    """``LevelOrder`` at each of ``LEVELS`` for the groups of one env that run the paper's
+    methods (MaxEntIRL alone, with ERB, with ERB+EQB; variants are left out)."""
+    ours = {g.bootstrap: level_firsts(g) for g in groups if paper_cell(g, 0) is not None}
+    paper = paper_iterations(groups[0].env)
+    orders = []
+    for level in LEVELS:
+        p = {b: paper[b][level] for b in paper}
+        o = {b: ours[b][level] for b in ours}
+        pairs = {(a, b): (ahead_of(*p[a], *p[b]), ahead_of(*o[a], *o[b])) for a, b in PAIRS}
+        orders.append(
+            LevelOrder(
+                level,
+                speedup(*p["none"], *p["erb+eqb"]),
+                speedup(*o["none"], *o["erb+eqb"]),
+                pairs,
+            )
+        )
+    return orders
+
+
+def agreement(orders: list[LevelOrder]) -> dict[str, int]:
+    """Of the pairs' orders in ``orders``: how many ours agree with the paper's in, disagree
+    in, and cannot tell (ours do not order the pair: ``results.ahead_of`` is None)."""
+    counts = {"agree": 0, "disagree": 0, "cannot tell": 0}
+    for order in orders:
+        for on_paper, on_ours in order.pairs.values():
+            key = (
+                "cannot tell" if on_ours is None else "agree" if on_ours == on_paper else "disagree"
+            )
+            counts[key] += 1
+    return counts

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from mujoco_exp.config import DemoConfig, IRLConfig, validate
 from mujoco_exp.figures import plot
-from mujoco_exp.report import load_groups
+from mujoco_exp.results import load_groups
 from mujoco_exp.sweep import make_tasks, run_task
 from toytree.errors import ConfigError, UserError
 

@@ -1,279 +1,58 @@
 """``report RUN_DIR...``: curves and the iterations to 50, 70 and 90% (the paper's Tables 3, 1, 4).
 
-Runs are grouped by env and method (objective, bootstrap and, for ERB, the expert fraction).
-The expert level is the demonstrations' average return, as in the paper, whose levels are
-shares of its "Average Demonstration Performance" (Table 2); the expert's return in a fresh
-deterministic evaluation is shown beside it. For a group, the iterations to reach a level L
-(50, 70, 90% of that return) is the first iteration at which the *mean over seeds* of the
-deterministic return reaches L (the paper's curves are seed means;
-``toytree.levels.first_at_or_above``, NaN for never); a group that never reaches L is shown
-as "> its last iteration". Its spread: each seed's own first iteration at L, and, with at
-least ``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
+The runs are read by ``mujoco_exp.results`` (grouped by env and method: objective, bootstrap
+and, for ERB, the expert fraction); the tables here are drawn from its groups. For a group,
+the iterations to reach a level L (50, 70, 90% of the demonstrations' return) is the first
+iteration at which the *mean over seeds* of the deterministic return reaches L (the paper's
+curves are seed means; ``results.first_reach``, NaN for never); a group that never reaches L
+is shown as "> its last iteration". Its spread: each seed's own first iteration at L, and,
+with at least ``MIN_SEEDS_FOR_CI`` seeds, a 95% bootstrap interval over resampled seeds.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from mujoco_exp.csvrows import complete_rows
-from mujoco_exp.demos import EVALUATED_RETURN, expert_return
 from mujoco_exp.figures import plot, plot_diagnostics
-from mujoco_exp.run_folder import STOPPED_FILE
+from mujoco_exp.results import (
+    FINAL_WINDOW,
+    LEVELS,
+    Group,
+    baseline_of,
+    first_reach,
+    fmt_iters,
+    load_groups,
+)
 from toytree import paper, stats
 from toytree.errors import UserError
-from toytree.levels import first_at_or_above
+from toytree.levels import counted
 
-LEVELS = (0.5, 0.7, 0.9)
-FINAL_WINDOW = 5  # iterations averaged for the "where does it end" table
 MIN_SEEDS_FOR_CI = 2
 BUDGETS = (10, 20, 40, 60, 100, 200)  # iteration budgets of the interval-estimate tables
-BASELINE = "none"
-
-
-@dataclass
-class Group:
-    env: str
-    method: str
-    bootstrap: str
-    seeds: list[int]
-    det: np.ndarray  # (seeds, iterations), cut to the shortest run
-    stoch: np.ndarray
-    expert: float  # the demonstrations' average return: the level that shares are shares of
-    metrics: dict[str, np.ndarray]  # every other numeric metrics.csv column; NaN where absent
-    setting: tuple[str, ...] = ()  # ``setting_tags`` of its runs
-    left_out: tuple[str, ...] = ()  # its runs still going, left out beside finished ones
-    expert_evaluated: float = float("nan")  # the expert's fresh deterministic evaluation
-
-
-RUN_KEYS = ("env", "seed", "objective", "bootstrap")  # what every IRL config.json holds
-
-
-def warn(message: str) -> None:
-    """One warning line on stderr: a malformed folder is skipped, the report goes on."""
-    print(f"mujoco_exp: warning: {message}", file=sys.stderr)
-
-
-def find_runs(paths: list[str]) -> list[Path]:
-    """IRL run folders among ``paths`` (each a run folder or a folder holding run folders).
-    A config.json that is unreadable, not a JSON object or lacks ``RUN_KEYS`` (a stray or
-    truncated file) is skipped with one warning line naming it."""
-    runs = []
-    for p in map(Path, paths):
-        if not p.exists():
-            raise UserError(f"{p} does not exist")
-        for cfg in sorted(
-            [p / "config.json"] if (p / "config.json").exists() else p.rglob("config.json")
-        ):
-            try:
-                config = json.loads(cfg.read_text())
-            except (OSError, ValueError) as e:
-                warn(f"skipping {cfg.parent}: its config.json is unreadable ({e})")
-                continue
-            if not isinstance(config, dict):
-                warn(f"skipping {cfg.parent}: its config.json is not a JSON object")
-                continue
-            if config.get("kind") != "irl":
-                continue  # another command's run
-            if missing := [k for k in RUN_KEYS if k not in config]:
-                warn(f"skipping {cfg.parent}: its config.json lacks {', '.join(missing)}")
-                continue
-            runs.append(cfg.parent)
-    if not runs:
-        raise UserError(f"no IRL run folders under {' '.join(paths)}")
-    return runs
-
-
-def setting_tags(config: dict) -> list[str]:
-    """The options of a run that change its inner loop whatever the bootstrap (a frozen reward,
-    SAC's automatic temperature, the reward net, f-IRL's discriminator): a method is compared
-    with a baseline of the same setting. A config without ``reward_net`` predates that option
-    and used ``mlp``; an f-IRL config without ``disc_net`` used ``relu``."""
-    tags = []
-    if config.get("freeze_reward"):
-        tags.append("frozen r")
-    if config.get("auto_alpha"):
-        tags.append("auto alpha")
-    if config.get("reward_net", "mlp") != "firl":
-        tags.append(f"r(s) {config.get('reward_net', 'mlp')}")
-    if config["objective"] != "maxentirl" and config.get("disc_net", "relu") != "firl":
-        tags.append(f"disc {config.get('disc_net', 'relu')}")
-    return tags
-
-
-def method_name(config: dict) -> str:
-    """objective/bootstrap, then every option that differs from the paper's method: ``@F``
-    for an ERB fraction, ``[...]`` for EQB ablations, then the ``setting_tags``."""
-    # SQIL learns no reward, so its objective names nothing.
-    name = (
-        "sqil" if config["bootstrap"] == "sqil" else f"{config['objective']}/{config['bootstrap']}"
-    )
-    if config["bootstrap"] != "none" and config["expert_fraction"] != 0.5:
-        name += f"@{config['expert_fraction']:g}"
-    changes = []
-    if config["bootstrap"] == "erb+eqb":
-        if config.get("eqb_value", "soft-max") != "soft-max":
-            changes.append(config["eqb_value"])
-        if config.get("alpha_expert", 1.0) != 1.0:
-            changes.append(f"alpha_E={config['alpha_expert']:g}")
-        if config.get("eqb_without_next_action"):
-            changes.append("no a'_E")
-        if config.get("eqb_anneal", 0):
-            changes.append(f"EQB annealed over {config['eqb_anneal']}")
-        if config.get("actor_alpha_expert"):
-            changes.append("actor alpha_E")
-    if config.get("expert_fraction_decay", 0):
-        final, decay = config["expert_fraction_final"], config["expert_fraction_decay"]
-        changes.append(f"fraction to {final:g} over {decay}")
-    if config.get("actor_rows", "all") != "all":
-        changes.append(f"actor on {config['actor_rows']} rows")
-    changes += setting_tags(config)
-    return name + (f" [{', '.join(changes)}]" if changes else "")
-
-
-def still_going(run: Path, config: dict, rows: int) -> bool:
-    """A run with fewer ``rows`` than its configured iterations and no guard stop
-    (``stopped.json``): one that a later session resumes from its committed checkpoint."""
-    return rows < config.get("iterations", 0) and not (run / STOPPED_FILE).exists()
-
-
-def load_groups(
-    paths: list[str], expert_override: float | None = None, iterations: int | None = None
-) -> list[Group]:
-    """Runs grouped by env and method, each group cut to its shortest run and, when
-    ``iterations`` is given, to its first ``iterations`` iterations (a common budget).
-
-    A run ``still_going`` is left out of a group that holds a finished one (finished or
-    stopped by a guard), so that it does not cut their curves short; the group names it in
-    ``left_out``. A group whose runs are all still going is cut to its shortest run."""
-    if iterations is not None and iterations < 1:
-        raise UserError(f"--iterations must be positive, got {iterations}")
-    found: dict[tuple[str, str], list[tuple[int, dict, list[dict]]]] = {}
-    for run in find_runs(paths):
-        config = json.loads((run / "config.json").read_text())
-        # No file or no row: a run that has not finished an iteration. A last row a killed
-        # writer left without its line end is not one.
-        rows = complete_rows(run / "metrics.csv")
-        if rows and not {"det_return_mean", "stoch_return_mean"} <= set(rows[0]):
-            warn(f"skipping {run}: its metrics.csv has no det_return_mean or stoch_return_mean")
-            continue
-        if rows:
-            found.setdefault((config["env"], method_name(config)), []).append(
-                (config["seed"], config, rows, run)
-            )
-    groups = []
-    order = {"none": 0, "erb": 1, "erb+eqb": 2}
-    for (env, method), members in sorted(
-        found.items(),
-        key=lambda kv: (
-            kv[0][0],
-            kv[0][1].split("/")[0],
-            order[kv[1][0][1]["bootstrap"]],
-            kv[0][1],
-        ),
-    ):
-        # Runs carry a copy of their demos' metadata; older ones only the demos path.
-        first_run, first_config = members[0][3], members[0][1]
-        metadata = (first_run / "demos.json", first_config["demos"])
-        expert = expert_override
-        if expert is None:
-            expert = next((v for v in map(expert_return, metadata) if v is not None), None)
-        if expert is None:
-            raise UserError(f"no demonstrations' return for {env}: pass --expert-return")
-        evaluated = next(
-            (v for m in metadata if (v := expert_return(m, EVALUATED_RETURN)) is not None),
-            float("nan"),
-        )
-        going = [still_going(run, config, len(rows)) for _, config, rows, run in members]
-        left_out = ()
-        if not all(going):
-            left_out = tuple(
-                f"{run}: {len(rows)} of {config.get('iterations')} iterations, still going"
-                for (_, config, rows, run), g in zip(members, going, strict=True)
-                if g
-            )
-            members = [m for m, g in zip(members, going, strict=True) if not g]
-        n = min(len(rows) for _, _, rows, _ in members)
-        if iterations is not None:
-            n = min(n, iterations)
-        columns = {k for _, _, rows, _ in members for k in rows[0]}
-        curves = {
-            k: np.array([[_number(r.get(k)) for r in rows[:n]] for _, _, rows, _ in members])
-            for k in sorted(columns)
-        }
-        groups.append(
-            Group(
-                env,
-                method,
-                members[0][1]["bootstrap"],
-                [s for s, _, _, _ in members],
-                curves.pop("det_return_mean"),
-                curves.pop("stoch_return_mean"),
-                expert,
-                curves,
-                tuple(setting_tags(first_config)),
-                left_out,
-                evaluated,
-            )
-        )
-    return groups
-
-
-def _number(text: str | None) -> float:
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def first_reach(curve: np.ndarray, level: float) -> float:
-    """First iteration (metrics.csv rows are iterations 1, 2, ...) with curve >= level; NaN
-    when never reached."""
-    return float(first_at_or_above(curve, level, start=1))
 
 
 def crossing_interval(det: np.ndarray, level: float) -> tuple[float, float]:
     """95% bootstrap interval over resampled seeds of the first iteration at which the mean
-    curve reaches ``level`` (a resample that never reaches it counts as last iteration + 1)."""
+    curve reaches ``level`` (a resample that never reaches it counts as last iteration + 1,
+    ``toytree.levels.counted``)."""
     last = det.shape[1]
 
     def crossing(idx: np.ndarray) -> float:
-        first = first_reach(det[idx].mean(0), level)
-        return last + 1.0 if np.isnan(first) else first
+        return float(counted(first_reach(det[idx].mean(0), level), last))
 
     return stats.seed_interval(len(det), crossing)
 
 
-def baseline_of(g: Group, groups: list[Group]) -> Group | None:
-    """The group of the same env, objective and setting without bootstrapping (MaxEntIRL or
-    f-IRL alone), the reference of speed-ups and probabilities of improvement."""
-    # SQIL is measured against MaxEntIRL, the IRL loop it does without.
-    objective = "maxentirl" if g.bootstrap == "sqil" else g.method.split("/")[0]
-    return next(
-        (
-            b
-            for b in groups
-            if b.env == g.env
-            and b.bootstrap == BASELINE
-            and b.method.split("/")[0] == objective
-            and b.setting == g.setting
-        ),
-        None,
-    )
-
-
-def fmt_iters(value: float, last: int) -> str:
-    return f"> {last}" if np.isnan(value) else str(int(value))
-
-
 def speedup(base: float, base_last: int, ours: float, our_last: int) -> str:
+    """``base / ours`` as "1.23x", where each is a first iteration at a level (NaN: not within
+    its ``_last`` iterations): "> x" or "< x" with a bound where one never got there, "n/a"
+    where neither did."""
     if np.isnan(ours):
         return "n/a" if np.isnan(base) else f"< {base / our_last:.2f}x"
     if np.isnan(base):
@@ -393,6 +172,50 @@ def stays_fraction(curve: np.ndarray, level: float) -> float:
     at ``level`` or above: 1 for a method that stays, NaN for one that never gets there."""
     first = first_reach(curve, level)
     return float("nan") if np.isnan(first) else float(np.mean(curve[int(first) - 1 :] >= level))
+
+
+@dataclass(frozen=True)
+class Staying:
+    """A group's seeds at one level: each seed's first iteration at it (NaN: never) and the
+    share of its later iterations at or above it (``stays_fraction``; NaN: never got there)."""
+
+    iterations: int
+    first: list[float]
+    stays: list[float]
+
+    @property
+    def every_seed(self) -> bool:
+        """Whether every seed got to the level."""
+        return not np.isnan(self.first).any()
+
+    @property
+    def no_seed(self) -> bool:
+        """Whether no seed got to the level."""
+        return bool(np.isnan(self.first).all())
+
+
+def staying(groups: list[Group], level: float) -> dict[str, Staying]:
+    """``Staying`` of each group (by method) at ``level``, a share of the expert's return."""
+    return {
+        g.method: Staying(
+            g.det.shape[1],
+            [first_reach(c, level * g.expert) for c in g.det],
+            [stays_fraction(c, level * g.expert) for c in g.det],
+        )
+        for g in groups
+    }
+
+
+def mean_after_seeds(g: Group, level: float) -> tuple[list[float], float, np.ndarray] | None:
+    """Where the mean curve over seeds first reaches ``level`` (a share of the expert's
+    return) later than every one of its seeds: each seed's first iteration, the mean's, and
+    the seeds' returns as shares of the expert's, a row per iteration from the first seed's
+    to the mean's. None where it does not happen (or a seed or the mean never gets there)."""
+    firsts = [first_reach(c, level * g.expert) for c in g.det]
+    mean_first = first_reach(g.det.mean(0), level * g.expert)
+    if np.isnan(mean_first) or np.isnan(firsts).any() or mean_first <= max(firsts):
+        return None
+    return firsts, mean_first, g.det[:, int(min(firsts)) - 1 : int(mean_first)].T / g.expert
 
 
 def loss_slope(loss: np.ndarray) -> float:

@@ -30,6 +30,7 @@ from mujoco_exp.integrity import (
     csv_row,
     differences,
 )
+from mujoco_exp.results import STOPPED_FILE
 from toytree.errors import UserError
 
 # Why a folder's demos hash can differ, for the message that refuses it.
@@ -59,9 +60,6 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 def atomic_write_json(path: Path, obj: Any) -> None:
     atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
-
-
-STOPPED_FILE = "stopped.json"
 
 
 class RunDir:

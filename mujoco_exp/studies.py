@@ -3,19 +3,16 @@
 The notebook ``notebooks/07_paper_reproduced`` sets the committed MuJoCo runs beside the
 paper's numbers and can rerun them; the functions here read what the package's commands wrote:
 
-- ``paper_iterations``: the paper's iterations to 50 / 70 / 90% of the expert
-  (``mujoco_exp.headline``'s copy of its tables) as ``Iterations``, which also orders
-  censored counts ("> 60") such as ours;
 - ``study_status`` and ``queued_runs``: which studies under ``results/mujoco/`` hold runs, and
   which of their queued runs (``queue.txt``, read as ``queue/queue.sh`` reads it)
-  have not run yet; ``metrics_rows``: a run's finished iterations; ``committed_seconds``: what
+  have not run yet; ``status_rows``: that as a table; ``committed_seconds``: what
   the committed runs cost, from the ``iteration_s`` column their ``metrics.csv`` files record;
 - ``rerun_configs``: the committed runs' ``config.json`` files as ``IRLConfig`` tasks writing
   to new folders (``SMOKE_IRL`` shrinks them to the smallest run), and ``irl_command``: the
   command line of such a task.
 
-Importing this module loads neither torch nor gymnasium: ``paper_iterations`` and
-``rerun_configs`` import the rest of ``mujoco_exp`` when called.
+Importing this module loads neither torch nor gymnasium: its functions import
+``mujoco_exp.results`` (through ``toytree``, gymnasium) and ``mujoco_exp.config`` when called.
 """
 
 from __future__ import annotations
@@ -23,7 +20,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import math
 from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,78 +47,8 @@ SMOKE_IRL = {
 
 
 # --------------------------------------------------------------------------------------------
-# Iterations to a level, the paper's and ours
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Iterations:
-    """Iterations until a level is reached: ``value`` itself, or with ``censored`` only "more
-    than ``value``" (the level was not reached in the ``value`` iterations run), shown
-    ``> value`` as the paper's tables and ``mujoco_exp.report`` show it."""
-
-    value: float
-    censored: bool = False
-
-    @classmethod
-    def from_first(cls, first: float, last: int) -> Iterations:
-        """From a first iteration at the level (NaN: never, within ``last`` iterations)."""
-        return cls(float(last), True) if math.isnan(first) else cls(float(first))
-
-    def as_first(self) -> float:
-        """The first iteration at the level, NaN when censored (``mujoco_exp.report``'s
-        convention, e.g. for ``speedup``)."""
-        return math.nan if self.censored else self.value
-
-    def ahead_of(self, other: Iterations) -> bool | None:
-        """True when this count is certainly smaller than ``other`` (fewer iterations: ahead),
-        False when certainly larger, None when the two cannot be told apart (equal, or censored
-        where the other is not known to be smaller or larger)."""
-        if not self.censored and not other.censored:
-            return None if self.value == other.value else self.value < other.value
-        if not self.censored:  # other > other.value
-            return True if self.value <= other.value else None
-        if not other.censored:
-            behind = other.ahead_of(self)
-            return None if behind is None else not behind
-        return None
-
-    def __str__(self) -> str:
-        return f"> {self.value:g}" if self.censored else f"{self.value:g}"
-
-
-def paper_iterations(env: str) -> dict[str, dict[float, Iterations]]:
-    """The paper's iterations to each level of ``mujoco_exp.report.LEVELS`` (50, 70 and 90%)
-    on ``env``'s task,
-    by bootstrap ("none", "erb", "erb+eqb": MaxEntIRL alone, with ERB, with ERB+EQB), as
-    ``mujoco_exp.headline`` holds its Tables 3, 1 and 4; "> N" where the paper says so. Empty
-    for a task the paper did not run."""
-    from mujoco_exp.headline import PAPER_CENSORED, PAPER_ITERATIONS, task_of
-    from mujoco_exp.report import LEVELS
-
-    task = task_of(env)
-    return {
-        bootstrap: {
-            level: Iterations(float(PAPER_CENSORED[(task, bootstrap)]), censored=True)
-            if math.isinf(value)
-            else Iterations(float(value))
-            for level, value in zip(LEVELS, values, strict=True)
-        }
-        for bootstrap, values in PAPER_ITERATIONS.get(task, {}).items()
-    }
-
-
-# --------------------------------------------------------------------------------------------
 # MuJoCo studies: what has run, what is queued, what it cost
 # --------------------------------------------------------------------------------------------
-
-
-def metrics_rows(run: Path) -> int:
-    """Rows (finished iterations) in a run folder's metrics.csv; 0 when there is none. A last
-    row without its line end (its writer was killed) is no finished iteration."""
-    from mujoco_exp.csvrows import complete_rows  # here: the module's importers stay light
-
-    return len(complete_rows(Path(run) / "metrics.csv"))
 
 
 @dataclass(frozen=True)
@@ -146,6 +72,8 @@ def queued_runs(queue: Path, default_iterations: int = QUEUE_DEFAULT_ITERATIONS)
     """The runs of a ``queue.txt`` as ``queue/queue.sh`` reads them: lines that do not
     start with ``#``, each ``NAME SEED [FLAGS]``, writing ``FOLDER/NAME/seedSEED`` beside the
     queue, for ``--iterations N`` among the flags or ``default_iterations``."""
+    from mujoco_exp.results import metrics_rows
+
     queue = Path(queue)
     runs = []
     for line in queue.read_text().splitlines():
@@ -178,6 +106,8 @@ class Study:
 def study_status(root: Path) -> list[Study]:
     """Every folder of ``root`` (``results/mujoco``) that holds runs or a ``queue.txt``, by
     name: its run folders with at least one finished iteration, and its queued runs."""
+    from mujoco_exp.results import metrics_rows
+
     studies = []
     for folder in sorted(p for p in Path(root).iterdir() if p.is_dir()):
         with_results = sum(metrics_rows(m.parent) > 0 for m in folder.rglob("metrics.csv"))
@@ -188,9 +118,37 @@ def study_status(root: Path) -> list[Study]:
     return studies
 
 
+def status_rows(studies: list[Study], seconds_per_iteration: float) -> list[list]:
+    """Per study: its name, run folders with results, queued runs, queued runs not run yet,
+    queued iterations to go, the core-hours they cost at ``seconds_per_iteration`` ("-" for
+    none), and a status: "run (no queue)", "**not run yet**" (a queue and no result), the
+    number of queued runs not run yet, or "queue started"."""
+    rows = []
+    for s in studies:
+        to_go = sum(r.iterations - r.rows for r in s.queued if r.status != "done")
+        if not s.queued:
+            status = "run (no queue)"
+        elif not s.runs_with_results:
+            status = "**not run yet**"
+        else:
+            status = f"{len(s.not_run)} queued runs not run yet" if s.not_run else "queue started"
+        hours = f"{to_go * seconds_per_iteration / 3600:.1f}" if to_go else "-"
+        rows.append(
+            [s.name, s.runs_with_results, len(s.queued), len(s.not_run), to_go, hours, status]
+        )
+    return rows
+
+
+def studies_not_run(studies: list[Study]) -> list[str]:
+    """The names of the studies with a queue and no run with a finished iteration."""
+    return [s.name for s in studies if s.queued and not s.runs_with_results]
+
+
 def holds_irl_runs(folder: Path) -> bool:
     """Whether ``folder`` holds an IRL run with a finished iteration (a study of transfer runs
     alone, ``mujoco_exp.transfer``, holds none)."""
+    from mujoco_exp.results import metrics_rows
+
     for config in Path(folder).rglob("config.json"):
         try:
             kind = json.loads(config.read_text()).get("kind")
@@ -226,7 +184,7 @@ def committed_seconds(folder: Path) -> tuple[float, int, int]:
 # --------------------------------------------------------------------------------------------
 
 # Fields a config.json written before the option existed lacks, and the value those runs used
-# (the option's default where it kept the old behaviour; ``mujoco_exp.report.method_name``
+# (the option's default where it kept the old behaviour; ``mujoco_exp.results.method_name``
 # reads a missing reward_net the same way), and for f-IRL's objectives, which MaxEntIRL runs
 # lack since they train no discriminator, the discriminator those runs used.
 OLD_RUN_VALUES = {"reward_net": "mlp"}
@@ -251,7 +209,7 @@ def rerun_configs(
     each study's README) a rerun cannot undo.
     """
     from mujoco_exp.config import IRLConfig
-    from mujoco_exp.report import find_runs
+    from mujoco_exp.results import find_runs
 
     study, out, root = Path(study), Path(out), Path(root)
     tasks = []

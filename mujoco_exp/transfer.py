@@ -21,6 +21,7 @@ import numpy as np
 
 from mujoco_exp.config import TRUE_REWARD, TransferConfig
 from mujoco_exp.csvrows import complete_rows
+from mujoco_exp.results import expert_return, method_name
 from mujoco_exp.run_folder import RunDir, atomic_write_bytes
 from toytree.errors import UserError
 
@@ -52,7 +53,7 @@ class TransferResult:
     """One transfer run as the tables read it."""
 
     env: str
-    method: str | None  # the IRL run's method (``report.method_name``); None: the true reward
+    method: str | None  # the IRL run's method (``results.method_name``); None: the true reward
     source_seed: int | None  # the IRL run's seed
     source_iteration: int | None  # reward updates behind the snapshot
     seed: int  # the fresh SAC's seed
@@ -71,7 +72,6 @@ class TransferResult:
 
 def transfer_result(run: Path, config: dict) -> TransferResult | None:
     """A transfer run folder read (None before its first evaluation)."""
-    from mujoco_exp.report import method_name
     from mujoco_exp.snapshots import load_snapshot
 
     rows = complete_rows(run / "metrics.csv")
@@ -138,8 +138,6 @@ def transfer_table(results: list[TransferResult], expert_return: float) -> list[
 def shipped_expert_return(env: str) -> float:
     """The demonstrations' average return of the env's shipped expert (``experts/ENV``), the
     level that transfer shares are shares of, as for the IRL tables."""
-    from mujoco_exp.demos import expert_return
-
     value = expert_return(Path(__file__).resolve().parents[1] / "experts" / env / "demos.json")
     if value is None:
         raise UserError(f"no shipped expert for {env}: give --expert-return")

@@ -20,7 +20,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from mujoco_exp.report import Group
+    from mujoco_exp.results import Group
 
 REFERENCE = ""  # the paper's EQB: the method label with no variant tag
 # (panel title, variant tags): the tag is what ``load_groups`` puts in brackets after the method

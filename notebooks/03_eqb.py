@@ -440,7 +440,8 @@ print(
 # %%
 import contextlib
 
-from mujoco_exp.report import first_reach, load_groups, stays_fraction
+from mujoco_exp.report import stays_fraction
+from mujoco_exp.results import first_reach, load_groups
 
 hopper = {}
 study_dir = course.repo_root() / "results" / "mujoco" / "Hopper-v5-eqb-stability"

@@ -148,7 +148,7 @@ if not studies:
 # the same expert fraction on the tree with its slider.
 
 # %%
-from mujoco_exp.report import FINAL_WINDOW, load_groups
+from mujoco_exp.results import FINAL_WINDOW, load_groups
 
 fraction_dir = shipped / "Hopper-v5-erb-fraction"
 if any(fraction_dir.glob("*/seed*/metrics.csv")):
@@ -200,7 +200,8 @@ else:
 # the slope of the critic loss per iteration. The sentences after it are computed from them.
 
 # %%
-from mujoco_exp.report import first_reach, load_groups, loss_slope, stays_fraction
+from mujoco_exp.report import loss_slope, stays_fraction
+from mujoco_exp.results import first_reach, load_groups, paper_iterations
 
 stability_dir = shipped / "Hopper-v5-eqb-stability"
 stability = {}
@@ -250,13 +251,13 @@ if any(stability_dir.glob("*/seed*/metrics.csv")):
             "(mean over seeds)."
         )
     if "maxentirl/erb+eqb" in stability:
-        paper_first = mj_studies.paper_iterations(groups[0].env)["erb+eqb"][0.9]
+        paper_first, _ = paper_iterations(groups[0].env)["erb+eqb"][0.9]
         ours_first = stability["maxentirl/erb+eqb"]["first"]
         print(
-            f"The paper's ERB+EQB (Hopper-v2) first reaches 90% at iteration {paper_first}; ours "
-            "(the paper variant) at "
+            f"The paper's ERB+EQB (Hopper-v2) first reaches 90% at iteration {paper_first:.0f}; "
+            "ours (the paper variant) at "
             + ", ".join("never" if np.isnan(f) else f"{f:.0f}" for f in ours_first)
-            + f": sooner on every seed: {all(f < paper_first.value for f in ours_first)}."
+            + f": sooner on every seed: {all(f < paper_first for f in ours_first)}."
         )
 else:
     print("The stability study has no runs yet (results/mujoco/Hopper-v5-eqb-stability/).")

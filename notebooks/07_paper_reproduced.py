@@ -418,121 +418,94 @@ else:
 # Section 7 counts (Tables 3, 1 and 4, at 50, 70 and 90%), for MaxEntIRL alone, with ERB and
 # with ERB+EQB, the iterations until the **deterministic return** (the true return of the
 # policy playing its mean action, $\tanh \mu(s)$, with no sampling noise, over the evaluation
-# episodes; averaged over seeds) reaches each level (`mujoco_exp.report.LEVELS`) of the
+# episodes; averaged over seeds) reaches each level (`mujoco_exp.results.LEVELS`) of the
 # expert's return, which is the demonstrations' average return (Table 2, "Average
 # Demonstration Performance"); ours is too, with the expert's return in a fresh deterministic
 # evaluation printed beside it.
 # `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (3 seeds x 60
 # iterations of each method; its README says how they were run, and
 # `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
-# numbers are its tables as `mujoco_exp.headline` holds them (README.md quotes the same), read
-# by `mujoco_exp.studies.paper_iterations`; the paper ran Hopper-v2 with its own expert. The
-# runs are read and counted by `mujoco_exp.report` (`load_groups`, `first_reach`,
-# `final_table`) and `mujoco_exp.headline` (`level_cell`), and drawn by `mujoco_exp.figures`
-# (`plot`); notebook 6 shows the full report of every study.
+# numbers are its tables as `mujoco_exp.results` holds them (README.md quotes the same), read
+# by `results.paper_iterations`; the paper ran Hopper-v2 with its own expert. The runs are read
+# and counted by `mujoco_exp.results` (`load_groups`, `level_firsts`), tabulated by
+# `mujoco_exp.headline` (`headline_table`, the README's table for these runs) and
+# `mujoco_exp.report` (`final_table`), and drawn by `mujoco_exp.figures` (`plot`); notebook 6
+# shows the full report of every study.
 
 # %%
-from mujoco_exp import figures, headline, studies, variant_figures
+from mujoco_exp import figures, headline, results, studies, variant_figures
 from mujoco_exp import report as mj
 
 HOPPER = MUJOCO_DIR / "Hopper-v5-fixed"
 with contextlib.chdir(ROOT):  # run configs name their demonstrations from the root
-    hopper = mj.load_groups([str(HOPPER)])
-paper = studies.paper_iterations(hopper[0].env)
-ours = {
-    g.bootstrap: {
-        level: studies.Iterations.from_first(
-            mj.first_reach(g.det.mean(0), level * g.expert), g.det.shape[1]
-        )
-        for level in mj.LEVELS
-    }
-    for g in hopper
-}
-task = headline.task_of(hopper[0].env)
+    hopper = results.load_groups([str(HOPPER)])
+paper = results.paper_iterations(hopper[0].env)  # (first iteration, iterations run)
+ours = {g.bootstrap: results.level_firsts(g) for g in hopper}
+task = results.task_of(hopper[0].env)
 print(
     f"expert (the demonstrations' return): ours {hopper[0].expert:.1f} (fresh deterministic "
     f"evaluation {hopper[0].expert_evaluated:.1f}), the paper's "
-    f"{headline.PAPER_EXPERT[task]:.1f} ({task}-v2)"
+    f"{results.PAPER_EXPERT[task]:.1f} ({task}-v2)"
 )
 for g in hopper:
     print(f"{g.method}: {len(g.seeds)} seeds x {g.det.shape[1]} iterations")
-header = ["method"]
-header += [f"{level:.0%} ours (per seed)" for level in mj.LEVELS]
-header += [f"{level:.0%} paper" for level in mj.LEVELS]
-rows = [
-    [headline.method_label(g)]
-    + [headline.level_cell(g, level) for level in mj.LEVELS]
-    + [str(paper[g.bootstrap][level]) if g.bootstrap in paper else "-" for level in mj.LEVELS]
-    for g in hopper
-]
-display(Markdown(reproduction.markdown_table(header, rows)))
+display(Markdown("\n".join(headline.headline_table(hopper))))
 
 # %% [markdown]
-# The table's first column is the first iteration at which the *mean curve* (the mean over
-# seeds at each iteration) reaches the level; the seeds in brackets are each seed's own first
-# iteration. A mean curve can cross later than every one of its seeds: when the seeds cross at
-# different iterations and dip below again after, the mean is at the level only once enough of
-# them are high at the same iteration. The cell prints, for each method and level where that
+# The table is README.md's headline table for these runs. In each "ours" column the first
+# number is the first iteration at which the *mean curve* (the mean over seeds at each
+# iteration) reaches the level; the seeds in brackets are each seed's own first iteration. A
+# mean curve can cross later than every one of its seeds: when the seeds cross at different
+# iterations and dip below again after, the mean is at the level only once enough of them are
+# high at the same iteration. The cell prints, for each method and level where that
 # happens, every seed's return (as a share of the expert's) from the first seed's crossing to
 # the mean's.
 
 # %%
 for g in hopper:
-    for level in mj.LEVELS:
-        firsts = [mj.first_reach(c, level * g.expert) for c in g.det]
-        mean_first = mj.first_reach(g.det.mean(0), level * g.expert)
-        if np.isnan(mean_first) or np.isnan(firsts).any() or mean_first <= max(firsts):
+    for level in results.LEVELS:
+        late = mj.mean_after_seeds(g, level)
+        if late is None:
             continue
+        firsts, mean_first, shares = late
         print(
             f"{headline.method_label(g)}, {level:.0%}: seeds first at "
             + ", ".join(f"{f:.0f}" for f in firsts)
             + f", the mean curve at {mean_first:.0f}"
         )
-        for it in range(int(min(firsts)), int(mean_first) + 1):
-            shares = g.det[:, it - 1] / g.expert
+        for it, seeds in enumerate(shares, start=int(min(firsts))):
             print(
                 f"  iteration {it:2d}: seeds "
-                + ", ".join(f"{v:4.0%}" for v in shares)
-                + f"; mean {shares.mean():4.0%}"
-                + ("  <- the mean reaches the level" if shares.mean() >= level else "")
+                + ", ".join(f"{v:4.0%}" for v in seeds)
+                + f"; mean {seeds.mean():4.0%}"
+                + ("  <- the mean reaches the level" if seeds.mean() >= level else "")
             )
 
 # %% [markdown]
-# The paper against our runs, level by level: ERB+EQB's speed-up over MaxEntIRL
-# (`mujoco_exp.report.speedup`, "> x" where the baseline never got there), and for each pair of
-# methods whether the first is ahead (fewer iterations). "Cannot tell" means both runs stopped
-# before the level, so our runs do not order them.
+# The paper against our runs, level by level (`mujoco_exp.headline.paper_order`): ERB+EQB's
+# speed-up over MaxEntIRL (`mujoco_exp.report.speedup`, "> x" where the baseline never got
+# there), and for each pair of methods whether the first is ahead (fewer iterations,
+# `mujoco_exp.results.ahead_of`). "Cannot tell" means both runs stopped before the level, so
+# our runs do not order them; `headline.agreement` counts the pairs.
 
 # %%
 verdict = {True: "ahead", False: "behind", None: "cannot tell"}
 NAMES = {"none": "MaxEntIRL", "erb": "ERB", "erb+eqb": "ERB+EQB"}
-last = {g.bootstrap: g.det.shape[1] for g in hopper}
-agree, disagree, untold = 0, 0, 0
-lines = []
-for level in mj.LEVELS:
-    p, o = {b: paper[b][level] for b in paper}, {b: ours[b][level] for b in ours}
-    paper_up = mj.speedup(
-        p["none"].as_first(), int(p["none"].value), p["erb+eqb"].as_first(), int(p["erb+eqb"].value)
+orders = headline.paper_order(hopper)
+counts = headline.agreement(orders)
+lines = [
+    f"- **{o.level:.0%}**: ERB+EQB over MaxEntIRL, paper {o.paper_speedup}, ours "
+    f"{o.our_speedup}; "
+    + "; ".join(
+        f"{NAMES[a]} vs {NAMES[b]}: paper {verdict[on_paper]}, ours {verdict[on_ours]}"
+        for (a, b), (on_paper, on_ours) in o.pairs.items()
     )
-    our_up = mj.speedup(
-        o["none"].as_first(), last["none"], o["erb+eqb"].as_first(), last["erb+eqb"]
-    )
-    parts = []
-    for a, b in [("erb+eqb", "erb"), ("erb", "none"), ("erb+eqb", "none")]:
-        on_paper, on_ours = p[a].ahead_of(p[b]), o[a].ahead_of(o[b])
-        agree += on_ours is not None and on_ours == on_paper
-        disagree += on_ours is not None and on_ours != on_paper
-        untold += on_ours is None
-        parts.append(
-            f"{NAMES[a]} vs {NAMES[b]}: paper {verdict[on_paper]}, ours {verdict[on_ours]}"
-        )
-    lines.append(
-        f"- **{level:.0%}**: ERB+EQB over MaxEntIRL, paper {paper_up}, ours {our_up}; "
-        + "; ".join(parts)
-    )
+    for o in orders
+]
 lines.append(
-    f"\nOf {agree + disagree + untold} comparisons, ours agree with the paper's order in "
-    f"{agree}, disagree in {disagree}, and cannot tell in {untold}."
+    f"\nOf {sum(counts.values())} comparisons, ours agree with the paper's order in "
+    f"{counts['agree']}, disagree in {counts['disagree']}, and cannot tell in "
+    f"{counts['cannot tell']}."
 )
 display(Markdown("\n".join(lines)))
 
@@ -599,8 +572,8 @@ if RERUN_MUJOCO:
     with contextlib.redirect_stderr(sys.stdout):  # the sweep's line per finished run
         errors = sweep(hopper_tasks, jobs=WORKERS)
     with contextlib.chdir(ROOT):
-        hopper_rerun = mj.load_groups([str(rerun_root / HOPPER.name)])
-    display(Markdown("\n".join(mj.table(hopper_rerun, max(mj.LEVELS)))))
+        hopper_rerun = results.load_groups([str(rerun_root / HOPPER.name)])
+    display(Markdown("\n".join(mj.table(hopper_rerun, max(results.LEVELS)))))
     print(
         f"{len(hopper_tasks)} runs recomputed in {time.perf_counter() - start:.1f} s wall; "
         f"failed: {errors or 'none'}"
@@ -628,7 +601,7 @@ else:
 # %%
 STABILITY = MUJOCO_DIR / "Hopper-v5-eqb-stability"
 with contextlib.chdir(ROOT):
-    stability_groups = mj.load_groups([str(STABILITY)])
+    stability_groups = results.load_groups([str(STABILITY)])
 display(Markdown("\n".join(mj.stability_table(stability_groups))))
 stability_dir = figure_dir / "stability"
 stability_dir.mkdir()
@@ -645,15 +618,11 @@ display(Markdown(reproduction.markdown_table(header, rows)))
 # variant is that EQB.
 
 # %%
-top = max(mj.LEVELS)
-stability = {}
-for g in stability_groups:
-    firsts = [mj.first_reach(c, top * g.expert) for c in g.det]
-    stays = [mj.stays_fraction(c, top * g.expert) for c in g.det]
-    stability[g.method] = {"iterations": g.det.shape[1], "first": firsts, "stays": stays}
+top = max(results.LEVELS)
+stability = mj.staying(stability_groups, top)
 eqb = stability["maxentirl/erb+eqb"]  # the paper's EQB: no option changed
-every = sorted(m for m, v in stability.items() if not np.isnan(v["first"]).any())
-never = sorted(m for m, v in stability.items() if np.isnan(v["first"]).all())
+every = sorted(m for m, v in stability.items() if v.every_seed)
+never = sorted(m for m, v in stability.items() if v.no_seed)
 unfinished = [
     f"{r.name} seed {r.seed} ({r.status}, {r.rows} of {r.iterations} iterations)"
     for r in queue
@@ -661,11 +630,12 @@ unfinished = [
 ]
 display(
     Markdown(
-        f"The paper: ERB+EQB first at {top:.0%} at iteration {paper['erb+eqb'][top]}. Ours, the "
-        f"paper's EQB ({len(eqb['first'])} seeds x {eqb['iterations']} iterations): first at "
-        + ", ".join(mj.fmt_iters(f, eqb["iterations"]) for f in eqb["first"])
+        f"The paper: ERB+EQB first at {top:.0%} at iteration "
+        f"{results.fmt_iters(*paper['erb+eqb'][top])}. Ours, the paper's EQB "
+        f"({len(eqb.first)} seeds x {eqb.iterations} iterations): first at "
+        + ", ".join(results.fmt_iters(f, eqb.iterations) for f in eqb.first)
         + ", then at or above the level in "
-        + ", ".join("-" if np.isnan(s) else f"{s:.0%}" for s in eqb["stays"])
+        + ", ".join("-" if np.isnan(s) else f"{s:.0%}" for s in eqb.stays)
         + " of the later iterations.\n\n"
         f"- every seed reached {top:.0%} with: {', '.join(every) or 'none'};\n"
         f"- no seed reached {top:.0%} with: {', '.join(never) or 'none'};\n"
@@ -709,7 +679,7 @@ if RERUN_MUJOCO:
     with contextlib.redirect_stderr(sys.stdout):
         errors = sweep(stability_tasks, jobs=WORKERS)
     with contextlib.chdir(ROOT):
-        stability_rerun = mj.load_groups([str(rerun_root / STABILITY.name)])
+        stability_rerun = results.load_groups([str(rerun_root / STABILITY.name)])
     display(Markdown("\n".join(mj.stability_table(stability_rerun))))
     print(
         f"{len(stability_tasks)} runs recomputed in {time.perf_counter() - start:.1f} s wall; "
@@ -731,21 +701,11 @@ else:
 # %%
 all_studies = studies.study_status(MUJOCO_DIR)
 hopper_seconds, hopper_iterations, _ = studies.committed_seconds(HOPPER)
-rows = []
-for s in all_studies:
-    to_go = sum(r.iterations - r.rows for r in s.queued if r.status != "done")
-    if not s.queued:
-        status = "run (no queue)"
-    elif not s.runs_with_results:
-        status = "**not run yet**"
-    else:
-        status = f"{len(s.not_run)} queued runs not run yet" if s.not_run else "queue started"
-    hours = f"{to_go * hopper_seconds / hopper_iterations / 3600:.1f}" if to_go else "-"
-    rows.append([s.name, s.runs_with_results, len(s.queued), len(s.not_run), to_go, hours, status])
+rows = studies.status_rows(all_studies, hopper_seconds / hopper_iterations)
 header = ["study", "runs with results", "queued runs", "not run yet", "iterations to go"]
 header += ["core-hours to go (at Hopper's cost)", "status"]
 display(Markdown(reproduction.markdown_table(header, rows)))
-not_run_studies = [s.name for s in all_studies if s.queued and not s.runs_with_results]
+not_run_studies = studies.studies_not_run(all_studies)
 print(f"Not run yet: {', '.join(not_run_studies) or 'none'}.")
 
 # %% [markdown]
@@ -754,9 +714,8 @@ print(f"Not run yet: {', '.join(not_run_studies) or 'none'}.")
 # One line per section, every cell computed above.
 
 # %%
-paper_top = paper["erb+eqb"][top].ahead_of(paper["none"][top])
-ours_top = ours["erb+eqb"][top].ahead_of(ours["none"][top])
-stays = ", ".join("-" if np.isnan(s) else f"{s:.0%}" for s in eqb["stays"])
+paper_top, ours_top = orders[-1].pairs[("erb+eqb", "none")]  # at the top level
+stays = ", ".join("-" if np.isnan(s) else f"{s:.0%}" for s in eqb.stays)
 summary = [
     [
         "tree grid",
@@ -783,9 +742,11 @@ summary = [
     [
         "Hopper table",
         f"ERB+EQB {verdict[paper_top]} of MaxEntIRL at {top:.0%} "
-        f"({paper['erb+eqb'][top]} vs {paper['none'][top]})",
-        f"{verdict[ours_top]}: {ours['erb+eqb'][top]} vs {ours['none'][top]}; all pairs: "
-        f"{agree} agree, {disagree} disagree, {untold} cannot tell",
+        f"({results.fmt_iters(*paper['erb+eqb'][top])} vs "
+        f"{results.fmt_iters(*paper['none'][top])})",
+        f"{verdict[ours_top]}: {results.fmt_iters(*ours['erb+eqb'][top])} vs "
+        f"{results.fmt_iters(*ours['none'][top])}; all pairs: {counts['agree']} agree, "
+        f"{counts['disagree']} disagree, {counts['cannot tell']} cannot tell",
         "cannot tell" if ours_top is None else "yes" if ours_top == paper_top else "no",
     ],
     [
@@ -843,7 +804,8 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #
 #    `--iterations 30` cuts every run to its first 30 iterations. Which of section 4's numbers
 #    depend on where the runs stop? To get the sentences themselves at that budget, pass
-#    `iterations=30` to `mj.load_groups` in section 4's first cell and run the next ones again.
+#    `iterations=30` to `results.load_groups` in section 4's first cell and run the next ones
+#    again.
 #
 #    </details>
 #
@@ -851,7 +813,7 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #
 #    ```python
 #    with contextlib.chdir(ROOT):
-#        hopper = mj.load_groups([str(HOPPER)], iterations=30)
+#        hopper = results.load_groups([str(HOPPER)], iterations=30)
 #    ```
 #
 #    The speed-ups and where the runs end; no order changes. ERB+EQB's mean curve reaches 50%,

@@ -10,8 +10,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("toytree", "mujoco_exp")
 
@@ -147,28 +145,6 @@ def test_the_import_graph_is_read_from_every_kind_of_import():
     assert cycle == [["a", "b", "c", "a"]]
 
 
-# Both go with the one results reader (issue 33, item 2); then this test passes, strict xfail
-# turns that red, and the marker and KNOWN_CYCLES below are to be removed.
-KNOWN_CYCLES = [
-    {"mujoco_exp.figures", "mujoco_exp.report"},
-    {"mujoco_exp.headline", "mujoco_exp.studies"},
-]
-
-
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="two cycles remain until the one results reader: "
-    "mujoco_exp.figures <-> mujoco_exp.report, mujoco_exp.headline <-> mujoco_exp.studies",
-)
 def test_no_module_imports_itself_through_others():
     cycles = import_cycles(import_graph())
     assert cycles == [], "import cycles:\n" + "\n".join(" -> ".join(c) for c in cycles)
-
-
-def test_no_import_cycle_but_the_two_known_ones():
-    """Until the known cycles go, a new one (or a module joining a known one) fails here."""
-    graph = import_graph()
-    new = [c for c in import_components(graph) if c not in KNOWN_CYCLES]
-    paths = [" -> ".join(cycle_through(graph, c)) for c in new]
-    assert new == [], "new import cycles:\n" + "\n".join(paths)

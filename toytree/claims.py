@@ -24,7 +24,7 @@ import numpy as np
 from toytree import stats
 from toytree.errors import UserError
 from toytree.experiments import Curves
-from toytree.levels import first_at_or_above
+from toytree.levels import counted, first_at_or_above
 
 MUCH_FASTER = 1.5  # "much faster": at least 1.5 times fewer iterations to 90%
 PLATEAU_FRACTION = 0.1
@@ -45,10 +45,10 @@ class Claim:
 
 
 def t90(curves: np.ndarray, expert: float) -> np.ndarray:
-    """Per seed: first iteration with return >= 0.9 expert, censored at budget + 1 if never
-    (the convention of the module docstring, which means and ratios rely on)."""
-    first = first_at_or_above(curves, 0.9 * expert)
-    return np.where(np.isnan(first), curves.shape[1], first)
+    """Per seed: first iteration with return >= 0.9 expert, counted as budget + 1 if never
+    (``toytree.levels.counted``: the convention of the module docstring, which means and
+    ratios rely on)."""
+    return counted(first_at_or_above(curves, 0.9 * expert), curves.shape[1] - 1)
 
 
 def auc(curves: np.ndarray, expert: float) -> np.ndarray:

@@ -300,7 +300,8 @@ def test_notebook_6_a_frozen_reward_makes_eqb_as_fast_and_it_drifts_as_far():
     learned one's does. With SAC's penalty kept on the policy's action it is as fast, its loss
     climbs a tenth as fast or slower, and it stays less and ends lower. The variants that
     neither diverge nor reach 90% on both seeds keep a flat loss (|slope| <= 0.01)."""
-    from mujoco_exp.report import first_reach, load_groups, loss_slope, stays_fraction
+    from mujoco_exp.report import loss_slope, stays_fraction
+    from mujoco_exp.results import first_reach, load_groups
 
     study = ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability"
     groups = {g.method: g for g in load_groups([str(study)])}
@@ -347,7 +348,7 @@ def test_lecture_the_hopper_fraction_study_shows_one_failure_on_one_seed():
     than in that cell"."""
     import contextlib
 
-    from mujoco_exp.report import FINAL_WINDOW, load_groups
+    from mujoco_exp.results import FINAL_WINDOW, load_groups
 
     with contextlib.chdir(ROOT):
         groups = load_groups([str(ROOT / "results" / "mujoco" / "Hopper-v5-erb-fraction")])
@@ -405,7 +406,8 @@ def test_notebook_3_on_hopper_the_paper_s_eqb_reaches_90_and_does_not_stay():
     and does not stay there"."""
     import contextlib
 
-    from mujoco_exp.report import first_reach, load_groups, stays_fraction
+    from mujoco_exp.report import stays_fraction
+    from mujoco_exp.results import first_reach, load_groups
 
     with contextlib.chdir(ROOT):
         groups = load_groups([str(ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability")])

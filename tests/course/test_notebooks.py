@@ -90,11 +90,10 @@ PROBES = {
         "claims": "[[c.key, c.passed] for c in claims_file.claims]",
         "claims_summary": "[claims_file.passed, claims_file.total]",
         "claims_consistent": "claims_consistent",
-        "hopper_ours": "{b: {f'{lv:g}': [x.value, x.censored] for lv, x in v.items()}"
-        " for b, v in ours.items()}",
-        "hopper_paper": "{b: {f'{lv:g}': [x.value, x.censored] for lv, x in v.items()}"
+        "hopper_ours": "{b: {f'{lv:g}': list(x) for lv, x in v.items()} for b, v in ours.items()}",
+        "hopper_paper": "{b: {f'{lv:g}': list(x) for lv, x in v.items()}"
         " for b, v in paper.items()}",
-        "stability": "stability",
+        "stability": "{m: dataclasses.asdict(v) for m, v in stability.items()}",
         "not_run": "not_run_studies",
         "recomputed": "recomputed",
     },
@@ -335,7 +334,8 @@ def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
     """Every number of the fast path is the committed files' (read here without the
     notebook's parsers where the files allow), and every recompute cell ran."""
     _, probe = executed("07_paper_reproduced")
-    from mujoco_exp.report import first_reach, load_groups, stays_fraction
+    from mujoco_exp.report import stays_fraction
+    from mujoco_exp.results import first_reach, load_groups
     from toytree.claims import ClaimChecker, auc, plateau, t90
     from toytree.experiments import SHAKY_METHODS, read_curves
 
@@ -381,10 +381,10 @@ def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
     groups = load_groups([str(results / "mujoco" / "Hopper-v5-fixed")])
     assert sorted(probe["hopper_ours"]) == sorted(g.bootstrap for g in groups)
     for g in groups:
-        for level, (value, censored) in probe["hopper_ours"][g.bootstrap].items():
-            first = first_reach(g.det.mean(0), float(level) * g.expert)
-            assert censored == bool(np.isnan(first))
-            assert value == (g.det.shape[1] if censored else first)
+        for level, (first, last) in probe["hopper_ours"][g.bootstrap].items():
+            expected = first_reach(g.det.mean(0), float(level) * g.expert)
+            assert last == g.det.shape[1]
+            assert first == expected or (np.isnan(first) and np.isnan(expected))
     readme = (ROOT / "README.md").read_text().splitlines()
     header = next(line for line in readme if "50% paper" in line)
     columns = [c.strip() for c in header.strip("|").split("|")]
@@ -397,9 +397,9 @@ def test_notebook_7_shows_the_committed_results_and_reruns_them_at_smoke_size():
             if line.startswith(f"| Hopper-v5 | {labels[bootstrap]} |")
         )
         cells = [c.strip() for c in row.strip("|").split("|")]
-        for level, (value, censored) in levels.items():
+        for level, (first, last) in levels.items():
             cell = cells[columns.index(f"{float(level):.0%} paper")]
-            assert cell == (f"> {value:g}" if censored else f"{value:g}")
+            assert cell == (f"> {last}" if np.isnan(first) else f"{first:g}")
     # the stability study, cut to the iterations the notebook saw (runs may still be running)
     stability = load_groups([str(results / "mujoco" / "Hopper-v5-eqb-stability")])
     assert sorted(probe["stability"]) == sorted(g.method for g in stability)

@@ -35,7 +35,7 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         assert_quoted(nb, item, f"results/mujoco/{path.split('/')[0]}")
     # the smoke check's numbers, as the solution quotes them, are its runs' own
     assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
-    from mujoco_exp.report import load_groups
+    from mujoco_exp.results import load_groups
 
     smoke = {
         g.bootstrap: g.det[0].round().astype(int).tolist()
@@ -72,55 +72,23 @@ def hopper_sentences(budget: int | None) -> dict:
     method pairs' orders agree with the paper's; and where each run ends."""
     import contextlib
 
-    from mujoco_exp import report as mj
-    from mujoco_exp import studies
+    from mujoco_exp import headline, results
 
     with contextlib.chdir(ROOT):
-        groups = mj.load_groups(
+        groups = results.load_groups(
             [str(ROOT / "results" / "mujoco" / "Hopper-v5-fixed")], iterations=budget
         )
     by = {g.bootstrap: g for g in groups}
-    paper = studies.paper_iterations(groups[0].env)
-    last = {b: g.det.shape[1] for b, g in by.items()}
-    ours = {
-        b: {
-            level: studies.Iterations.from_first(
-                mj.first_reach(g.det.mean(0), level * g.expert), last[b]
-            )
-            for level in mj.LEVELS
-        }
-        for b, g in by.items()
-    }
-    counts = {"agree": 0, "disagree": 0, "cannot tell": 0}
-    for level in mj.LEVELS:
-        for a, b in [("erb+eqb", "erb"), ("erb", "none"), ("erb+eqb", "none")]:
-            on_paper = paper[a][level].ahead_of(paper[b][level])
-            on_ours = ours[a][level].ahead_of(ours[b][level])
-            key = (
-                "cannot tell" if on_ours is None else "agree" if on_ours == on_paper else "disagree"
-            )
-            counts[key] += 1
-
-    def speedup(runs: dict, last_of) -> list[str]:
-        return [
-            mj.speedup(
-                runs["none"][level].as_first(),
-                last_of("none", level),
-                runs["erb+eqb"][level].as_first(),
-                last_of("erb+eqb", level),
-            )
-            for level in mj.LEVELS
-        ]
-
+    orders = headline.paper_order(groups)
     ends = {}  # the mean over seeds of each run's last FINAL_WINDOW iterations, and its share
     for b, g in by.items():
-        end = float(g.det[:, -mj.FINAL_WINDOW :].mean())
+        end = float(g.det[:, -results.FINAL_WINDOW :].mean())
         ends[b] = (end, end / g.expert)
     return {
-        "first": [str(ours["erb+eqb"][level]) for level in mj.LEVELS],
-        "speedup": speedup(ours, lambda b, level: last[b]),
-        "paper_speedup": speedup(paper, lambda b, level: int(paper[b][level].value)),
-        "counts": counts,
+        "first": [results.fmt_iters(*x) for x in results.level_firsts(by["erb+eqb"]).values()],
+        "speedup": [o.our_speedup for o in orders],
+        "paper_speedup": [o.paper_speedup for o in orders],
+        "counts": headline.agreement(orders),
         "ends": ends,
     }
 

@@ -14,7 +14,8 @@ from mujoco_exp.cli import main
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.headline import headline, headline_table
 from mujoco_exp.irl import IRLRun
-from mujoco_exp.report import load_groups, report
+from mujoco_exp.report import report
+from mujoco_exp.results import load_groups
 from tests.helpers.tiny_runs import ENV, TINY
 from toytree.errors import UserError
 

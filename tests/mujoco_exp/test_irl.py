@@ -457,7 +457,7 @@ def test_actor_variants_with_neutral_values_change_nothing(demos, tmp_path):
 
 
 def test_method_names_of_sqil_and_the_second_round_variants(demos, tmp_path):
-    from mujoco_exp.report import method_name
+    from mujoco_exp.results import method_name
 
     def name(**kw) -> str:
         config = tiny(demos, tmp_path, **kw)

@@ -1,45 +1,13 @@
-"""mujoco_exp.studies: iterations to a level, the studies' status and cost, reruns."""
+"""mujoco_exp.studies: the studies' status and cost, reruns; README's headline table."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from mujoco_exp import studies
-from mujoco_exp.studies import Iterations
 
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "results"
-
-
-def test_iterations_show_and_order_with_censoring():
-    assert str(Iterations(84.0)) == "84" and str(Iterations(60.0, True)) == "> 60"
-    assert Iterations.from_first(float("nan"), 40) == Iterations(40.0, True)
-    assert Iterations.from_first(6.0, 40) == Iterations(6.0)
-    assert math.isnan(Iterations(40.0, True).as_first()) and Iterations(6.0).as_first() == 6.0
-    four, seven, more_than_60 = Iterations(4.0), Iterations(7.0), Iterations(60.0, True)
-    assert four.ahead_of(seven) is True and seven.ahead_of(four) is False
-    assert four.ahead_of(Iterations(4.0)) is None
-    assert four.ahead_of(more_than_60) is True and more_than_60.ahead_of(four) is False
-    assert Iterations(60.0).ahead_of(more_than_60) is True  # 60 < "more than 60"
-    assert Iterations(70.0).ahead_of(more_than_60) is None  # 70 against 61, 62, ...: unknown
-    assert more_than_60.ahead_of(Iterations(70.0)) is None
-    assert more_than_60.ahead_of(Iterations(200.0, True)) is None
-
-
-def test_the_paper_iterations_are_the_headline_tables_as_iterations():
-    from mujoco_exp.headline import PAPER_CENSORED, PAPER_ITERATIONS
-
-    hopper = studies.paper_iterations("Hopper-v5")
-    assert sorted(hopper) == ["erb", "erb+eqb", "none"]
-    for bootstrap, levels in hopper.items():
-        assert sorted(levels) == [0.5, 0.7, 0.9]
-        for level, value in zip(sorted(levels), PAPER_ITERATIONS["Hopper"][bootstrap], strict=True):
-            if math.isinf(value):
-                assert levels[level] == Iterations(PAPER_CENSORED[("Hopper", bootstrap)], True)
-            else:
-                assert levels[level] == Iterations(value)
-    assert studies.paper_iterations("InvertedPendulum-v5") == {}
 
 
 def write_metrics(folder: Path, seconds: list[str]) -> None:
@@ -75,6 +43,11 @@ def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
     assert [(r.name, r.iterations) for r in by_name["queued-only"].not_run] == [("none", 5)]
     assert studies.committed_seconds(study) == (40 * 20 + 50 + 60, 22, 2)
     assert studies.committed_seconds(tmp_path / "empty") == (0.0, 0, 0)
+    assert studies.status_rows(list(by_name.values()), seconds_per_iteration=360.0) == [
+        ["queued-only", 0, 1, 1, 5, "0.5", "**not run yet**"],
+        ["study", 2, 3, 1, 17 + 60, "7.7", "1 queued runs not run yet"],
+    ]
+    assert studies.studies_not_run(list(by_name.values())) == ["queued-only"]
 
 
 def test_the_committed_study_folders_have_a_status():

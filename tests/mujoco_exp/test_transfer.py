@@ -130,8 +130,8 @@ def test_report_prints_the_transfer_table(snapshot, tmp_path):
 
 
 def test_headline_gains_a_transfer_column_and_the_control(snapshot, tmp_path):
-    from mujoco_exp.demos import expert_return
     from mujoco_exp.headline import headline
+    from mujoco_exp.results import expert_return
 
     run_transfer(small(tmp_path / "learned" / "seed0", reward=str(snapshot)))
     run_transfer(small(tmp_path / "true" / "seed0"))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mujoco_exp import variant_figures
-from mujoco_exp.report import load_groups
+from mujoco_exp.results import load_groups
 from tests.helpers.course_build import ROOT
 
 STUDY = ROOT / "results" / "mujoco" / "Hopper-v5-eqb-stability"

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from mujoco_exp.report import first_reach, fmt_iters
+from mujoco_exp.results import first_reach, fmt_iters
 from toytree.claims import show_t90, t90
-from toytree.levels import first_at_or_above
+from toytree.levels import counted, first_at_or_above
 
 
 def test_first_iteration_at_or_above_and_never_is_nan():
@@ -24,3 +24,8 @@ def test_every_table_shows_never_as_before():
     assert show_t90(t90(curves[1:], 6.0), 2) == ">2"
     assert first_reach(curves[0], 5.4) == 2.0 and np.isnan(first_reach(curves[1], 5.4))
     assert fmt_iters(first_reach(curves[1], 5.4), 3) == "> 3"
+
+
+def test_never_counts_as_one_more_than_the_iterations_run_in_means():
+    assert counted(np.array([2.0, np.nan]), 10).tolist() == [2.0, 11.0]
+    assert float(counted(np.nan, 60)) == 61.0
