@@ -1,14 +1,15 @@
 """Handouts: a two-page PDF per lecture notebook and a PDF of the whole book, offline.
 
 Page 1 of a handout is the notebook's title, its learning objectives and prerequisites and its
-displayed equations; page 2 its key figure and its questions for the room. The key figure is
-the first position of the notebook's slider panel (or its first figure, where it has no
-slider); the questions are the lecture plan's (``book/lecture.md``, the "ask" column of its
-plan at a glance) and the prompts of the notebook's "Try this" items, without their hints.
-The notebook is executed first (``COURSE_SMOKE=1`` in the environment executes it at the
-smoke size), and the pages are printed by Debian's Chromium through Playwright, with every
-request that is not for a local file refused. A page whose text would not fit is set in a
-smaller font until it does, so a handout is two pages whatever its notebook holds.
+displayed equations (its inline formulas where it displays none); page 2 its key figure and
+its questions for the room. The key figure is the first position of the notebook's slider
+panel (or its first figure, where it has no slider); the questions are the lecture plan's
+(``book/lecture.md``, the "ask" column of its plan at a glance) and the prompts of the
+notebook's "Try this" items, without their hints. The notebook is executed first
+(``COURSE_SMOKE=1`` in the environment executes it at the smoke size), and the pages are
+printed by Debian's Chromium through Playwright, with every request that is not for a local
+file refused. A page whose text would not fit is set in a smaller font until it does, so a
+handout is two pages whatever its notebook holds.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--headless", "--disable-gpu", "--disable-background-networking"]
 MATHJAX = BOOK_DIR / "_vendor" / "mathjax" / "tex-svg.js"
 DISPLAY_MATH = re.compile(r"\$\$(.+?)\$\$|(\\begin\{(align\*?|equation\*?)\}.+?\\end\{\3\})", re.S)
+INLINE_MATH = re.compile(r"(?<![$\\])\$([^$\n]+?)\$(?!\$)")
+SETTING = re.compile(r"^[^=]+=\s*[-\d.^{}]+$|^[-\d.^{}]+$")  # "b = 10", "10^{-3}": values
 OBJECTIVES = "**Learning objectives.**"
 WIDGET = "application/vnd.jupyter.widget-view+json"
 
@@ -127,6 +130,10 @@ def handout_html(name: str, notebook: nbformat.NotebookNode) -> str:
     title, _, objectives = opening.partition("\n")
     taught = [m for m in markdown if m is not opening and not TRY_THIS.search(m)]
     equations = [m.group(1) or m.group(2) for text in taught for m in DISPLAY_MATH.finditer(text)]
+    if not equations:  # a notebook without displayed math: its inline formulas, not its symbols
+        inline = (m for text in taught for m in INLINE_MATH.findall(text))
+        formulas = (f for f in inline if re.search(r"[=^_\\]", f) and not SETTING.match(f))
+        equations = list(dict.fromkeys(formulas))[:12]
     figure = key_figure(notebook)
     questions = lecture_questions(int(name[:2])) + try_this_prompts(notebook)
     page1 = (
