@@ -6,12 +6,10 @@ full sharpness and its caption at once."""
 from __future__ import annotations
 
 import contextlib
-import os
 import shutil
 import signal
 import socket
 import subprocess
-import sys
 import tempfile
 import time
 import warnings
@@ -26,6 +24,7 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 from playwright.sync_api import sync_playwright
 
 from tests.helpers.course_build import ROOT, launch_chromium
+from toytree.voila_course import voila_command
 
 PANEL = ".course-slider-panel"
 CAPTION = f"{PANEL} .course-panel-caption .widget-html-content"
@@ -73,8 +72,9 @@ class VoilaServer:
 
 
 @contextmanager
-def voila_server(notebook: str) -> Iterator[VoilaServer]:
-    """``notebooks/NOTEBOOK`` served by Voila in smoke mode on a free port of 127.0.0.1."""
+def voila_server(notebook: str, env: dict | None = None) -> Iterator[VoilaServer]:
+    """``notebooks/NOTEBOOK`` served by Voila in smoke mode on a free port of 127.0.0.1, as
+    ``python -m toytree.voila_course`` serves it (``env``: more environment variables)."""
     port = free_port()
     # The kernels get an IPython folder of their own with history in memory, as nbclient's
     # kernels have: no user profile runs in them and no SQLite history file is shared.
@@ -86,19 +86,23 @@ def voila_server(notebook: str) -> Iterator[VoilaServer]:
     # A file, not a pipe: nobody reads a pipe while the page loads, and a full one would stall
     # Voila; the file also gives a failed test the server's side of the story.
     with tempfile.NamedTemporaryFile("w", prefix="voila-", suffix=".log", delete=False) as out:
-        process = subprocess.Popen(
+        command, course_env = voila_command(
             [
-                sys.executable,
-                "-m",
-                "voila",
                 str(ROOT / "notebooks" / notebook),
                 f"--port={port}",
                 "--no-browser",
                 "--Voila.ip=127.0.0.1",
-            ],
+            ]
+        )
+        process = subprocess.Popen(
+            command,
             cwd=ROOT,
             env=dict(
-                os.environ, COURSE_SMOKE="1", IPYTHONDIR=str(ipython_dir), PYTHONFAULTHANDLER="1"
+                course_env,
+                COURSE_SMOKE="1",
+                IPYTHONDIR=str(ipython_dir),
+                PYTHONFAULTHANDLER="1",
+                **(env or {}),
             ),
             stdout=out,
             stderr=subprocess.STDOUT,
@@ -123,15 +127,23 @@ PAGE_TIMEOUT_S = (120, 180)
 
 
 @contextmanager
-def voila_page(notebook: str, viewport: dict | None = None) -> Iterator:
+def voila_page(
+    notebook: str,
+    viewport: dict | None = None,
+    env: dict | None = None,
+    requests: list | None = None,
+) -> Iterator:
     """A Chromium page showing ``notebooks/NOTEBOOK`` served by Voila in smoke mode, once its
-    first slider panel's image is there."""
+    first slider panel's image is there (``env``: for the server; ``requests``: a list that
+    gets the URL of every request the page makes)."""
     with sync_playwright() as playwright:
         browser = launch_chromium(playwright)
         try:
             for attempt, timeout_s in enumerate(PAGE_TIMEOUT_S, start=1):
-                with voila_server(notebook) as server:
+                with voila_server(notebook, env) as server:
                     page = browser.new_page(viewport=viewport)
+                    if requests is not None:
+                        page.on("request", lambda request: requests.append(request.url))
                     try:
                         page.goto(f"http://127.0.0.1:{server.port}/", timeout=timeout_s * 1000)
                         page.wait_for_selector(f"{PANEL} img", timeout=timeout_s * 1000)
@@ -209,7 +221,7 @@ PANEL_GEOMETRY = """(panel) => {
 SLIDER_LABELS = {
     "01_irl_on_a_tree.ipynb": "iteration",
     "02_erb.ipynb": "expert fraction",
-    "03_eqb.ipynb": "eta_pi",
+    "03_eqb.ipynb": "ηπ",  # η<sub>π</sub>, as the figure writes it
     "04_shaky_hands.ipynb": "shaky",
     "05_branching.ipynb": "branching",
 }
@@ -217,7 +229,7 @@ SLIDER_LABELS = {
 
 @pytest.mark.parametrize("notebook", sorted(SLIDER_LABELS))
 def test_each_panel_fits_a_720p_screen_sharp_and_whole(notebook):
-    from toytree.course import DISPLAY_DPI
+    from toytree.course import PNG_DPI
     from toytree.plots import PANEL_FIGSIZE
 
     with voila_page(notebook, viewport={"width": 1280, "height": 720}) as page:
@@ -229,8 +241,8 @@ def test_each_panel_fits_a_720p_screen_sharp_and_whole(notebook):
                 box = seen[part]
                 assert 0 <= box["top"] and box["bottom"] <= 720, (part, box)
                 assert 0 <= box["left"] and box["right"] <= 1280, (part, box)
-            # drawn at 150 dpi and never enlarged: one figure pixel per screen pixel at most
-            assert seen["natural_width"] == round(PANEL_FIGSIZE[0] * DISPLAY_DPI)
+            # drawn at twice the reference size: two figure pixels per screen pixel at least
+            assert seen["natural_width"] == round(PANEL_FIGSIZE[0] * PNG_DPI)
             assert seen["shown_width"] <= seen["natural_width"]
             assert seen["label_text"].strip() == SLIDER_LABELS[notebook]
             assert not seen["label_cut"]
