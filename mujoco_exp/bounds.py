@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from toytree.bounds import AT_LEAST_0, POSITIVE, SEED, SHARE, Bound
+from toytree.bounds import AT_LEAST_0, POSITIVE, SEED, Bound
 from toytree.errors import UserError
 
 BOUNDS: dict[str, Bound] = {
@@ -34,9 +34,7 @@ BOUNDS: dict[str, Bound] = {
     "checkpoint_minutes": POSITIVE,
     # demos
     "episodes": POSITIVE,
-    # irl
-    "expert_fraction": SHARE,
-    "alpha_expert": POSITIVE,
+    # irl (the bootstrapping's own fields: toytree.bootstrapping.BOUNDS)
     "eqb_anneal": AT_LEAST_0,
     "expert_fraction_decay": AT_LEAST_0,
     "expert_episodes": POSITIVE,

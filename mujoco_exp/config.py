@@ -12,15 +12,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mujoco_exp.bounds import BOUNDS
+from toytree.bootstrapping import BOOTSTRAPS, Bootstrapping, check_bootstrapping
 from toytree.bounds import check_fields
 from toytree.configcli import flag
 from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 
 OBJECTIVES = ("maxentirl", "fkl", "rkl", "js")
-# sqil: ERB batches with reward 1 on expert rows and 0 on learner rows, no reward learning
-# (Reddy et al., 2019), the imitation baseline EQB is compared with.
-BOOTSTRAPS = ("none", "erb", "erb+eqb", "sqil")
 ACTOR_ROWS = ("all", "learner")
 REWARD_NETS = ("firl", "mlp")  # the layer structures of mujoco_exp.nets.RewardNet
 DISC_NETS = ("firl", "relu")  # mujoco_exp.objectives.make_discriminator
@@ -54,6 +52,12 @@ class SACConfig:
     def __post_init__(self) -> None:
         # Built from Python or from flags, a config out of range never reaches a run.
         validate(self, require_paths=False)
+
+    @property
+    def recipe(self) -> Bootstrapping:
+        """How SAC uses expert transitions: plain SAC draws none (``IRLConfig`` names its
+        run's)."""
+        return Bootstrapping()
 
 
 @dataclass
@@ -193,6 +197,18 @@ class IRLConfig(SACConfig):
     eval_episodes: int = _doc(20, "episodes of each evaluation (f-IRL: 20)")
     out: str = _doc("", "run folder (created; resumed when it already holds this run)")
 
+    @property
+    def recipe(self) -> Bootstrapping:
+        """The run's bootstrapping, one description with the toy's and ``ERBSAC``'s (the flat
+        fields stay the options and config.json's keys)."""
+        return Bootstrapping(
+            self.bootstrap,
+            self.expert_fraction,
+            self.alpha_expert,
+            self.eqb_value,
+            self.eqb_without_next_action,
+        )
+
 
 @dataclass
 class DemoConfig:
@@ -217,10 +233,13 @@ class DemoConfig:
 
 def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> None:
     """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for every knob out of
-    range (its type and ``bounds.BOUNDS``, then the rules that tie fields together), and,
+    range (its type and ``bounds.BOUNDS``, the bootstrapping's knobs as every learner's, then
+    the rules that tie fields together), and,
     with ``require_paths``, for a missing input or output path (a sweep's base config has
     none)."""
     check_fields(config, BOUNDS, flag)
+    if isinstance(config, IRLConfig):
+        check_bootstrapping(config, flag)
     if isinstance(config, DemosConfig):
         if config.from_demos:
             if not config.export_minari:
@@ -257,11 +276,9 @@ def validate(config: SACConfig | DemosConfig, require_paths: bool = True) -> Non
         if config.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {config.objective!r}; choose from {OBJECTIVES}")
         for name, allowed in (
-            ("bootstrap", BOOTSTRAPS),
             ("actor_rows", ACTOR_ROWS),
             ("reward_net", REWARD_NETS),
             ("disc_net", DISC_NETS),
-            ("eqb_value", EQB_VALUES),
         ):
             if getattr(config, name) not in allowed:
                 raise ConfigError(

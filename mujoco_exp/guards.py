@@ -41,7 +41,8 @@ def q_bound(config: IRLConfig, act_dim: int, act_limit: float, alpha: float) -> 
     """
     gauss_low = 0.5 * math.log(2 * math.pi * math.e) + LOG_STD_MIN + math.log(act_limit)
     h = act_dim * max(abs(gauss_low), abs(math.log(2 * act_limit)))
-    eqb = config.alpha_expert * math.log(2) if config.bootstrap == "erb+eqb" else 0.0
+    recipe = config.recipe
+    eqb = recipe.alpha_expert * math.log(2) if recipe.eqb else 0.0
     return (config.reward_clamp + alpha * h + eqb) / (1 - config.gamma)
 
 

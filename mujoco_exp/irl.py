@@ -74,7 +74,8 @@ def row_means(sums: list[float]) -> dict[str, float]:
 class IRLRun:
     def __init__(self, config: IRLConfig):
         self.config = config
-        self.learner = Learner(config, alpha_expert=config.alpha_expert, eqb_value=config.eqb_value)
+        self.recipe = config.recipe
+        self.learner = Learner(config)
         limit = self.learner.env.spec.max_episode_steps
         if limit is not None and config.horizon > limit:
             raise UserError(f"--horizon {config.horizon} exceeds {config.env}'s limit {limit}")
@@ -105,10 +106,8 @@ class IRLRun:
     def fraction(self) -> float:
         """The expert fraction of this iteration's ERB batches (its schedule, if it decays)."""
         config = self.config
-        if config.bootstrap == "none":
-            return 0.0
-        return linear_schedule(  # constant without a decay
-            config.expert_fraction,
+        return linear_schedule(  # constant without a decay (always, for ``none``)
+            self.recipe.batch_fraction,
             config.expert_fraction_final,
             self.iteration,
             config.expert_fraction_decay,
@@ -117,7 +116,7 @@ class IRLRun:
     def sac_batch(self) -> dict[str, torch.Tensor]:
         """An ERB batch (Algorithm 1: B_E u B_P, expert rows first) with every reward relabelled
         by r(s), or by SQIL's 1 and 0; the EQB rows flagged, and the actor variants' fields."""
-        learner, config = self.learner, self.config
+        learner, config, recipe = self.learner, self.config, self.recipe
         rows = erb_batch(
             self.expert,
             learner.buffer.data,
@@ -129,12 +128,12 @@ class IRLRun:
         batch = learner.to_torch(rows)
         is_expert = batch["is_expert"]
         with torch.no_grad():
-            if config.bootstrap == "sqil":
+            if recipe.bootstrap == "sqil":
                 batch["rew"] = sqil_reward(is_expert)
             else:
                 batch["rew"] = self.reward(batch["obs"])
         has_next_action = batch.pop("has_next_action")
-        if config.bootstrap == "erb+eqb" and not config.eqb_without_next_action:
+        if recipe.eqb and not recipe.eqb_without_next_action:
             use_eqb = is_expert & has_next_action
             if config.eqb_anneal:
                 share = linear_schedule(1.0, 0.0, self.iteration, config.eqb_anneal)
@@ -144,7 +143,7 @@ class IRLRun:
             batch["actor_rows"] = ~is_expert
         if config.actor_alpha_expert:
             alpha = learner.sac.log_alpha.detach().exp()
-            batch["actor_alpha"] = torch.where(is_expert, config.alpha_expert, alpha)
+            batch["actor_alpha"] = torch.where(is_expert, recipe.alpha_expert, alpha)
         return batch
 
     def iterate(self) -> dict[str, float]:

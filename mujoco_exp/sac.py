@@ -78,8 +78,6 @@ class SAC:
         act_dim: int,
         act_limit: float,
         config: SACConfig,
-        alpha_expert: float = 1.0,
-        eqb_value: str = "soft-max",
     ):
         self.device = resolve_device(config.device)
         torch.manual_seed(config.seed)
@@ -96,8 +94,8 @@ class SAC:
             torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
         )
         self.target_entropy = -float(act_dim)
-        self.gamma, self.tau, self.alpha_expert = config.gamma, config.tau, alpha_expert
-        self.eqb_value = eqb_value
+        self.gamma, self.tau = config.gamma, config.tau
+        self.recipe = config.recipe  # EQB's alpha_E and value on expert rows
         self.numpy_actor = NumpyActor(self.actor) if self.device.type == "cpu" else None
 
     @property
@@ -180,7 +178,7 @@ class SAC:
         expert = is_expert.to(q.dtype)
         eqb = target.use_eqb.to(q.dtype)
         q_e, q_p = target.q_expert_targ, target.q_pi_targ
-        weight = 1 - eqb_mixing_weight(q_e, q_p, self.alpha_expert)
+        weight = 1 - eqb_mixing_weight(q_e, q_p, self.recipe.alpha_expert)
         bonus = target.v_expert - q_e.maximum(q_p)
         eqb_part = torch.stack([torch.ones_like(q), weight, q_e - q_p, bonus]) @ eqb
         return torch.cat([per_row @ expert, per_row @ (1 - expert), eqb_part])
@@ -209,7 +207,8 @@ class SAC:
         q_pi_targ = q_targ[: len(o2)]
         q_expert_targ = q_pi_targ.index_put((eqb_rows,), q_targ[len(o2) :])
         logp_expert = None
-        if self.eqb_value == "entropy-kept":
+        recipe = self.recipe
+        if recipe.eqb_value == "entropy-kept":
             logp_expert = logp_a2.index_put(
                 (eqb_rows,), self.actor.log_prob(o2[eqb_rows], a2_expert)
             )
@@ -223,13 +222,19 @@ class SAC:
             use_eqb,
             self.gamma,
             alpha,
-            self.alpha_expert,
-            self.eqb_value,
+            recipe.alpha_expert,
+            recipe.eqb_value,
             logp_expert,
         )
         # Recomputed for the diagnostics only (y_E hides V where d = 1).
         v_expert = expert_row_value(
-            self.eqb_value, q_expert_targ, q_pi_targ, logp_a2, alpha, self.alpha_expert, logp_expert
+            recipe.eqb_value,
+            q_expert_targ,
+            q_pi_targ,
+            logp_a2,
+            alpha,
+            recipe.alpha_expert,
+            logp_expert,
         )
         return CriticTarget(backup, q_pi_targ, logp_a2, q_expert_targ, use_eqb, v_expert)
 

@@ -22,13 +22,13 @@ BatchFn = Callable[[], dict[str, torch.Tensor]]
 
 
 class Learner:
-    def __init__(self, config: SACConfig, alpha_expert: float = 1.0, eqb_value: str = "soft-max"):
+    def __init__(self, config: SACConfig):
         self.config = config
         self.env = make_env(config.env)
         self.eval_env = make_env(config.env)
         self.obs_dim, self.act_dim, self.act_limit = dims(self.env)
         check_memory(config, self.obs_dim, self.act_dim)  # before the buffer is allocated
-        self.sac = SAC(self.obs_dim, self.act_dim, self.act_limit, config, alpha_expert, eqb_value)
+        self.sac = SAC(self.obs_dim, self.act_dim, self.act_limit, config)
         self.buffer = ReplayBuffer(self.obs_dim, self.act_dim, config.replay_size)
         self.rng = np.random.default_rng([config.seed, STREAM_TRAIN])
         self.total_steps = 0

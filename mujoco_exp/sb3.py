@@ -14,6 +14,8 @@ Only the batch and the critic target differ from SB3's SAC:
 - EQB (``eqb=True``): on the expert rows that have a next expert action a'_E the target is
   y_E (Eq. 4, V_EQB of Eq. 6 at weight ``alpha_expert``), elsewhere SAC's y (Eq. 1), both from
   ``toytree.recipes.bootstrapped_target`` with SB3's ``ent_coef`` as alpha.
+The three knobs make ``model.recipe``, a ``toytree.bootstrapping.Bootstrapping`` (checked as
+the toy's and the IRL loop's are; ``erb+eqb`` or ``erb``).
 The rest of ``train`` (temperature, critic and actor steps, polyak updates, logging) is SB3's.
 
 Expert rows carry the rewards stored in the demonstrations (the true reward: RL from
@@ -39,8 +41,7 @@ from torch.nn import functional as F
 
 from mujoco_exp.demos import expert_transitions, read_demos
 from mujoco_exp.demos_file import check_demos
-from toytree.bounds import POSITIVE, SHARE, value_error
-from toytree.errors import ConfigError
+from toytree.bootstrapping import Bootstrapping
 from toytree.recipes import bootstrapped_target, erb_split
 
 EXPERT_FIELDS = ("obs", "act", "rew", "next_obs", "done", "next_act_expert", "has_next_action")
@@ -82,20 +83,16 @@ class ERBSAC(SAC):
         policy: Any,
         env: Any,
         expert: dict[str, np.ndarray] | str | Path | None = None,
-        expert_fraction: float = 0.25,
+        expert_fraction: float = 0.5,
         eqb: bool = True,
         alpha_expert: float = 1.0,
         _init_setup_model: bool = True,
         **sac_kwargs: Any,
     ):
-        for name, value, bound in (
-            ("expert_fraction", expert_fraction, SHARE),
-            ("alpha_expert", alpha_expert, POSITIVE),
-        ):
-            if (reason := value_error(float, value, bound)) is not None:
-                raise ConfigError(f"{name} {reason}")
+        # Checked before SB3 builds anything, as every learner's (toytree.bootstrapping).
+        recipe = Bootstrapping("erb+eqb" if eqb else "erb", expert_fraction, alpha_expert)
         super().__init__(policy, env, _init_setup_model=False, **sac_kwargs)
-        self.expert_fraction, self.eqb, self.alpha_expert = expert_fraction, eqb, alpha_expert
+        self.recipe = recipe
         if _init_setup_model:
             if expert is None:
                 raise ValueError("ERBSAC needs expert transitions (a demos dict or .npz path)")
@@ -138,7 +135,7 @@ class ERBSAC(SAC):
 
     def sample_batch(self, batch_size: int) -> ERBSamples:
         """``erb_split``'s expert rows, then replay rows from SB3's buffer."""
-        n_expert, n_learner = erb_split(batch_size, self.expert_fraction)
+        n_expert, n_learner = erb_split(batch_size, self.recipe.expert_fraction)
         if n_expert and not len(self.expert_rows):
             raise ValueError("no expert rows: call set_expert first")
         replay = self.replay_buffer.sample(n_learner, env=self._vec_normalize_env)
@@ -166,7 +163,7 @@ class ERBSAC(SAC):
         is_expert = torch.arange(batch_size, device=self.device) < n_expert
         has_next = rows_then(rows["has_next_action"], torch.zeros(n_learner, dtype=torch.bool))
         use_eqb = is_expert & has_next.to(self.device)
-        if not self.eqb:
+        if not self.recipe.eqb:
             use_eqb = torch.zeros_like(use_eqb)
         return ERBSamples(data, next_expert_actions, is_expert, use_eqb)
 
@@ -197,7 +194,7 @@ class ERBSAC(SAC):
             batch.use_eqb,
             self.gamma,
             ent_coef,
-            self.alpha_expert,
+            self.recipe.alpha_expert,
         )
         return y.unsqueeze(1)
 

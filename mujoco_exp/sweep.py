@@ -22,7 +22,8 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Protocol
 
-from mujoco_exp.config import BOOTSTRAPS, OBJECTIVES, IRLConfig, validate
+from mujoco_exp.config import OBJECTIVES, IRLConfig, validate
+from toytree.bootstrapping import BOOTSTRAPS
 from toytree.errors import UserError
 
 

@@ -15,7 +15,7 @@ import tempfile
 
 import numpy as np
 
-from toytree.config import METHODS, ToyConfig
+from toytree.config import METHODS, ToyConfig, check_method
 from toytree.configcli import Parser, config_from_args, run_cli
 from toytree.configcli import add_config_options as add_dataclass_options
 from toytree.errors import UserError
@@ -179,8 +179,7 @@ def command_run(args: argparse.Namespace) -> None:
     from toytree.runs import train_lanes
 
     config = make_config(args)
-    if args.method not in METHODS:
-        raise UserError(f"unknown method {args.method!r}; choose from {', '.join(METHODS)}")
+    check_method(args.method)
     out = writable_folder(args.out) if args.out is not None else None
     seeds = tuple(range(config.seeds))
     with np.errstate(all="ignore"):

@@ -10,12 +10,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
+from toytree.bootstrapping import Bootstrapping, check_bootstrapping
 from toytree.bounds import POSITIVE, Bound, check_fields
 from toytree.errors import ConfigError
 from toytree.recipes import EQB_VALUES
 from toytree.tree import check_tree_knobs
 
-METHODS = ("maxentirl", "erb", "erb+eqb", "bc")
+# Each method's bootstrapping (``toytree.bootstrapping``): MaxEntIRL's SAC draws learner
+# transitions only; BC's batches are expert transitions only (it has no critic).
+BOOTSTRAPS = {"maxentirl": "none", "erb": "erb", "erb+eqb": "erb+eqb", "bc": "erb"}
+METHODS = tuple(BOOTSTRAPS)
 
 REWARD_WEIGHTINGS = ("per_trajectory", "indicator", "count")
 STEP_NORMALISATIONS = ("sum", "distinct", "mean")
@@ -170,6 +174,18 @@ class ToyConfig:
             return self.gamma
         return 1.0 - 1.0 / self.resolved_horizon if self.parent_action else 1.0
 
+    def recipe(self, method: str) -> Bootstrapping:
+        """``method``'s bootstrapping with this config's knobs (``bc``: every row an expert
+        one; it has no critic, so nothing else of it is read)."""
+        check_method(method)
+        return Bootstrapping(
+            BOOTSTRAPS[method],
+            1.0 if method == "bc" else self.expert_fraction,
+            self.alpha_expert,
+            self.eqb_value,
+            self.eqb_without_next_action,
+        )
+
     def with_(self, **changes) -> ToyConfig:
         """A copy with some fields changed (validated)."""
         return replace(self, **changes)
@@ -178,8 +194,10 @@ class ToyConfig:
 def check_config(c: ToyConfig) -> None:
     """Raise ``ConfigError`` (a ``ValueError``) with a one-line message for any knob out of
     range: first every field's type (``toytree.bounds``: an integer where one is meant, finite
-    numbers, in the grids too), then the ranges."""
-    check_fields(c, GRID_BOUNDS, lambda name: name.replace("_", "-"))
+    numbers, in the grids too), then the ranges; those of the bootstrapping knobs are
+    ``check_bootstrapping``'s, as for every other learner."""
+    check_fields(c, GRID_BOUNDS, dashed)
+    check_bootstrapping(c, dashed)
     check_tree_knobs(c.branching, c.depth, c.shaky, c.resolved_horizon)
     if not (math.isfinite(c.resolved_gamma) and 0.0 <= c.resolved_gamma <= 1.0):
         raise ConfigError(f"gamma must be in [0, 1], got {c.gamma}")
@@ -187,21 +205,17 @@ def check_config(c: ToyConfig) -> None:
         value = getattr(c, name)
         if not (math.isfinite(value) and value >= 0):
             raise ConfigError(f"{name.replace('_', '-')} must be a finite number >= 0, got {value}")
-    for name in ("alpha", "alpha_expert"):
-        if not (math.isfinite(getattr(c, name)) and getattr(c, name) > 0):
-            raise ConfigError(f"{name.replace('_', '-')} must be > 0, got {getattr(c, name)}")
+    if not (math.isfinite(c.alpha) and c.alpha > 0):
+        raise ConfigError(f"alpha must be > 0, got {c.alpha}")
     for name in ("iterations", "sac_updates", "batch_size", "rollouts", "eval_episodes", "seeds"):
         value = getattr(c, name)
         if int(value) != value or value < 1:
             raise ConfigError(f"{name.replace('_', '-')} must be an integer >= 1, got {value}")
-    if not 0.0 <= c.expert_fraction <= 1.0:
-        raise ConfigError(f"expert-fraction must be in [0, 1], got {c.expert_fraction}")
     if not 0.0 <= c.shaky_probability < 1.0:
         raise ConfigError(f"shaky-probability must be in [0, 1), got {c.shaky_probability}")
     for name, allowed in (
         ("reward_weighting", REWARD_WEIGHTINGS),
         ("step_normalisation", STEP_NORMALISATIONS),
-        ("eqb_value", EQB_VALUES),
         ("parent_return", PARENT_RETURNS),
     ):
         if getattr(c, name) not in allowed:
@@ -210,6 +224,11 @@ def check_config(c: ToyConfig) -> None:
     for value in (c.init_q, c.init_reward):
         if not math.isfinite(value):
             raise ConfigError(f"initial values must be finite, got {value}")
+
+
+def dashed(name: str) -> str:
+    """A field as its option spells it, without the dashes in front: ``policy-lr``."""
+    return name.replace("_", "-")
 
 
 def check_method(method: str) -> None:

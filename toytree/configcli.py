@@ -13,6 +13,11 @@ and ``str``; ``X | None`` also accepts ``none``; ``tuple[X, ...]`` takes one or 
 
 Errors (``run_cli``): a ``UserError`` (a bad flag or value included) prints one line on stderr
 and exits with code 2; any other exception is a bug and shows its normal traceback.
+
+Why not ``tyro`` (1.0.16, tried for issue 33): it reads the same docstrings and refuses NaN
+through the configs' own checks, but prints every error as a boxed block of 5 to 14 lines;
+``console_outputs=False`` prints nothing for an unknown flag and still the box for a bad
+value, and only its private ``tyro._errors`` hook could make them one line.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from toytree import recipes, updates
-from toytree.config import ToyConfig, check_method
+from toytree.config import ToyConfig
 from toytree.qtables import Replay, Tables
 from toytree.streams import Streams, UniformBlocks
 from toytree.tree import LEFTMOST, TreeMDP
@@ -123,8 +123,7 @@ class LaneLearner:
         self.config = c = config
         self.n_lanes = len(seeds)
         methods = [method] * self.n_lanes if isinstance(method, str) else list(method)
-        for name in set(methods):
-            check_method(name)
+        lane_recipes = [c.recipe(name) for name in methods]  # unknown methods refused here
         if len(methods) != self.n_lanes:
             raise ValueError("one method per seed, please")
         self.is_bc = "bc" in methods
@@ -147,17 +146,13 @@ class LaneLearner:
             expert[:, -1, Replay.NEXT] = self.expert_state[:, -1]
         expert[..., Replay.DONE] = demo.done
         self.replay = Replay(expert, c.rollouts * len(demo.node) * 64)
-        fraction = {"maxentirl": 0.0, "bc": 1.0}
         self.n_expert = np.array(
-            [
-                recipes.erb_split(c.batch_size, fraction.get(m, c.expert_fraction))[0]
-                for m in methods
-            ]
+            [recipes.erb_split(c.batch_size, r.batch_fraction)[0] for r in lane_recipes]
         )
         # per lane and slot: expert slots first (ERB), EQB on the expert slots of erb+eqb lanes
         self.expert_slot_grid = np.arange(c.batch_size) < self.n_expert[:, None]
         self.expert_slot = self.expert_slot_grid.ravel()
-        lane_eqb = np.array([m == "erb+eqb" for m in methods])
+        lane_eqb = np.array([r.eqb for r in lane_recipes])
         self.eqb_slot = (
             (self.expert_slot_grid & lane_eqb[:, None]).ravel() if lane_eqb.any() else None
         )

@@ -16,6 +16,7 @@ from mujoco_exp.config import IRLConfig
 from mujoco_exp.demos import smoke_demos
 from mujoco_exp.demos_file import FIELDS, check_demos
 from tests.helpers.tiny_runs import ENV, TINY, assert_one_error_line, run
+from toytree.bootstrapping import Bootstrapping
 from toytree.config import ToyConfig
 from toytree.errors import ConfigError, UserError
 
@@ -148,6 +149,35 @@ def test_a_sweep_checks_every_envs_demos_before_any_run(folder, tmp_path):
 def test_the_python_api_refuses_what_the_command_line_refuses(make, message):
     with pytest.raises(ConfigError, match=message):
         make()
+
+
+@pytest.mark.parametrize(
+    ("changes", "reason"),
+    [
+        ({"expert_fraction": 1.5}, r"must be in \[0, 1\], got 1.5"),
+        ({"expert_fraction": float("nan")}, "must be a finite number, got nan"),
+        ({"alpha_expert": 0.0}, "must be positive, got 0.0"),
+        ({"alpha_expert": float("inf")}, "must be a finite number, got inf"),
+        ({"eqb_value": "max"}, "must be one of soft-max, .*, sac-plus-bonus, got 'max'"),
+        ({"eqb_without_next_action": 1}, "must be true or false, got 1"),
+    ],
+)
+def test_one_function_checks_every_learners_bootstrapping(changes, reason):
+    """The toy, the IRL loop and ERBSAC refuse the same knobs with the same reason, each
+    naming it as its own users spell it (toytree.bootstrapping.check_bootstrapping)."""
+    from mujoco_exp.sb3 import ERBSAC
+
+    (name,) = changes
+    spellings = [
+        (lambda: Bootstrapping(**changes), name),
+        (lambda: ToyConfig(**changes), name.replace("_", "-")),
+        (lambda: IRLConfig(**changes), "--" + name.replace("_", "-")),
+    ]
+    if name in ("expert_fraction", "alpha_expert"):  # ERBSAC's own knobs
+        spellings.append((lambda: ERBSAC("MlpPolicy", ENV, expert={}, **changes), name))
+    for make, spelled in spellings:
+        with pytest.raises(ConfigError, match=f"^{spelled} {reason}$"):
+            make()
 
 
 def test_erbsac_refuses_nan_and_bad_demos_before_learning():

@@ -1,5 +1,7 @@
 """SAC and EQB targets in mujoco_exp against hand-computed numbers; shared recipes; truncation."""
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -29,7 +31,7 @@ def hand_sac(monkeypatch):
     """SAC on 1-d states and actions whose target critics compute Q_1 = 2 + 2 relu(a) and
     Q_2 = 3 + 2 relu(a) (so Q_m = Q_1), and whose actor samples a~' = 0 with no noise."""
     monkeypatch.setattr(torch, "randn_like", torch.zeros_like)
-    sac = SAC(1, 1, 1.0, SACConfig(hidden=2, gamma=GAMMA, alpha=ALPHA), alpha_expert=1.0)
+    sac = SAC(1, 1, 1.0, SACConfig(hidden=2, gamma=GAMMA, alpha=ALPHA))
     with torch.no_grad():
         for p in [*sac.critic_targ.parameters(), *sac.actor.parameters()]:
             p.zero_()
@@ -92,7 +94,7 @@ VARIANT_VALUES = {
 
 @pytest.mark.parametrize("variant", sorted(VARIANT_VALUES))
 def test_eqb_value_variants_by_hand(hand_sac, variant):
-    hand_sac.eqb_value = variant
+    hand_sac.recipe = dataclasses.replace(hand_sac.recipe, eqb_value=variant)
     t = hand_sac.critic_target(batch([0.0, 0.0], [True, False], [0.5, 0.0]))
     expected = [1 + GAMMA * VARIANT_VALUES[variant], -0.7980501]
     np.testing.assert_allclose(t.backup.numpy(), expected, atol=3e-6)

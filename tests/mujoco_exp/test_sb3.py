@@ -4,6 +4,7 @@ runs, the Minari round trip and its bad input."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import warnings
@@ -14,11 +15,13 @@ import pytest
 import torch
 
 from mujoco_exp.cli import main
-from mujoco_exp.config import SACConfig
+from mujoco_exp.config import IRLConfig, SACConfig
 from mujoco_exp.demos import read_demos, smoke_demos
 from mujoco_exp.demos_file import FIELDS
 from mujoco_exp.sac import SAC
 from mujoco_exp.sb3 import ERBSAC
+from toytree.bootstrapping import Bootstrapping
+from toytree.config import ToyConfig
 
 ENV = "InvertedPendulum-v5"  # 4 observations, actions in [-3, 3]
 HIDDEN = 16
@@ -32,7 +35,6 @@ def demos(tmp_path_factory) -> str:
 def make_model(demos, **kw) -> ERBSAC:
     settings = dict(
         expert=demos,
-        expert_fraction=0.25,
         ent_coef=0.2,
         batch_size=64,
         learning_starts=50,
@@ -63,7 +65,7 @@ def test_critic_target_equals_our_sac(demos, eqb):
     model = make_model(demos, eqb=eqb, learning_starts=10**6)
     model.learn(120)  # fills the replay buffer, no update
     # Ours with act_limit 1: SB3's critics see actions scaled to [-1, 1].
-    sac = SAC(4, 1, 1.0, SACConfig(hidden=HIDDEN, alpha=0.2, device="cpu"), alpha_expert=1.0)
+    sac = SAC(4, 1, 1.0, SACConfig(hidden=HIDDEN, alpha=0.2, device="cpu"))
     with torch.no_grad():  # SB3 adds 1e-6 in log(1 - tanh(u)^2): keep tanh off saturation
         model.actor.mu.weight.mul_(0.1)
         model.actor.log_std.weight.mul_(0.1)
@@ -91,7 +93,7 @@ def test_expert_share_is_exact(demos):
     model.learn(80)
     expert = read_demos(demos)
     for fraction, n_expert in ((0.25, 16), (0.0, 0), (0.5, 32), (1.0, 64)):
-        model.expert_fraction = fraction
+        model.recipe = dataclasses.replace(model.recipe, expert_fraction=fraction)
         batch = model.sample_batch(64)
         assert int(batch.is_expert.sum()) == n_expert
         assert batch.is_expert[:n_expert].all() and len(batch.data.observations) == 64
@@ -108,6 +110,19 @@ def test_expert_share_is_exact(demos):
         assert torch.equal(batch.use_eqb[:n_expert], has_next)
 
 
+def test_default_expert_fraction_is_the_papers(demos):
+    """Half of every batch is expert rows unless told otherwise, as in the paper (Algorithm 1)
+    and in the toy's and the IRL loop's defaults."""
+    model = make_model(demos, learning_starts=10**6)
+    model.learn(80)
+    assert model.recipe == Bootstrapping("erb+eqb", expert_fraction=0.5, alpha_expert=1.0)
+    assert (
+        model.recipe.expert_fraction == IRLConfig().expert_fraction == ToyConfig().expert_fraction
+    )
+    assert int(model.sample_batch(64).is_expert.sum()) == 32
+    assert not ERBSAC("MlpPolicy", ENV, expert=demos, eqb=False, device="cpu").recipe.eqb
+
+
 def test_save_load_round_trip(demos, tmp_path):
     model = make_model(demos, expert_fraction=0.5, alpha_expert=0.5)
     model.learn(100)
@@ -117,7 +132,8 @@ def test_save_load_round_trip(demos, tmp_path):
     np.testing.assert_array_equal(
         loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0]
     )
-    for name in ("expert_fraction", "eqb", "alpha_expert", "ent_coef", "gamma", "batch_size"):
+    assert loaded.recipe == Bootstrapping("erb+eqb", 0.5, 0.5)
+    for name in ("recipe", "ent_coef", "gamma", "batch_size"):
         assert getattr(loaded, name) == getattr(model, name), name
     for key, values in model.expert_rows.data.items():
         np.testing.assert_array_equal(loaded.expert_rows.data[key], values)

@@ -9,6 +9,9 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 
 from toytree import recipes
+from toytree.bootstrapping import Bootstrapping
+from toytree.config import METHODS, ToyConfig
+from toytree.errors import ConfigError
 
 finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False)
 alphas = st.floats(min_value=1e-3, max_value=10.0)
@@ -169,3 +172,17 @@ def test_sqil_reward_linear_schedule_and_first_rows_by_hand():
     assert first_rows(mask, 0.5).tolist() == [True, False, True, False, False, False]
     assert first_rows(mask, 0.0).tolist() == [False] * 6
     assert first_rows(mask, 1.0).tolist() == mask.tolist()
+
+
+def test_each_toy_method_is_one_bootstrapping():
+    """``ToyConfig.recipe``: the batch share and EQB each method's lanes get, from one
+    description (``toytree.bootstrapping``) with the MuJoCo loop's and ERBSAC's."""
+    config = ToyConfig(expert_fraction=0.25, alpha_expert=0.5, eqb_value="hard-max")
+    shares = {m: config.recipe(m).batch_fraction for m in METHODS}
+    assert shares == {"maxentirl": 0.0, "erb": 0.25, "erb+eqb": 0.25, "bc": 1.0}
+    assert [m for m in METHODS if config.recipe(m).eqb] == ["erb+eqb"]
+    assert config.recipe("erb+eqb") == Bootstrapping("erb+eqb", 0.25, 0.5, "hard-max")
+    with pytest.raises(ConfigError, match="unknown method 'sqil'"):
+        config.recipe("sqil")  # the toy has no SQIL
+    with pytest.raises(ConfigError, match="^bootstrap must be one of none, erb, erb.eqb, sqil"):
+        Bootstrapping("bc")
