@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from mujoco_exp.csvrows import complete_rows
+from toytree.bootstrapping import BOOTSTRAPS
 from toytree.errors import UserError
 from toytree.levels import first_at_or_above
 
@@ -219,7 +220,6 @@ def load_groups(
             found.setdefault((config["env"], method_name(config)), []).append(
                 (config["seed"], config, rows, run)
             )
-    order = {"none": 0, "erb": 1, "erb+eqb": 2}
     return [
         _group(env, method, members, expert_override, iterations)
         for (env, method), members in sorted(
@@ -227,7 +227,7 @@ def load_groups(
             key=lambda kv: (
                 kv[0][0],
                 kv[0][1].split("/")[0],
-                order[kv[1][0][1]["bootstrap"]],
+                BOOTSTRAPS.index(kv[1][0][1]["bootstrap"]),
                 kv[0][1],
             ),
         )

@@ -54,3 +54,20 @@ def test_the_paper_order_beside_ours_level_by_level():
     assert half.pairs[("erb", "none")] == (True, False)  # ours: MaxEntIRL at 3, ERB at 5
     assert ninety.pairs[("erb", "none")] == (True, None)  # ours: neither within 10
     assert agreement([half, seventy, ninety]) == {"agree": 7, "disagree": 1, "cannot tell": 1}
+
+
+def test_groups_come_in_the_order_of_the_bootstraps_sqil_last(tmp_path):
+    """A study folder holding SQIL runs beside the headline's loads (it once raised KeyError)."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    source = Path(__file__).parents[2] / "results" / "mujoco" / "Hopper-v5-fixed" / "erb+eqb"
+    for bootstrap in ("sqil", "erb+eqb", "none"):
+        run = tmp_path / bootstrap / "seed0"
+        run.mkdir(parents=True)
+        shutil.copy(source / "seed0" / "metrics.csv", run / "metrics.csv")
+        config = json.loads((source / "seed0" / "config.json").read_text())
+        (run / "config.json").write_text(json.dumps({**config, "bootstrap": bootstrap}))
+    groups = results.load_groups([str(tmp_path)])
+    assert [g.bootstrap for g in groups] == ["none", "erb+eqb", "sqil"]
