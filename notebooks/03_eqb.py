@@ -511,9 +511,12 @@ if not transfer_rows:
 # With the runs committed so far (one IRL seed, one SAC seed each), the lines read: after 10
 # iterations ERB+EQB's own policy is at the expert's level and MaxEntIRL's about a third of
 # it, yet a fresh SAC on either reward ends at about a third of the expert, standing in place.
-# On Hopper, EQB accelerates the *policy*: its reward after 10 iterations teaches no more than
-# MaxEntIRL's. Whether the reward catches up later (the snapshots of iteration 60), and on more
-# seeds, is queued (the study's README).
+# After 60 iterations the two part the other way round: ERB+EQB's own policy is still at the
+# expert's level and MaxEntIRL's at a third, but a fresh SAC on MaxEntIRL's reward gets to
+# about two thirds of the expert and on ERB+EQB's to little more than a third. On Hopper, EQB
+# accelerates the *policy*; its reward is no better than MaxEntIRL's after 10 iterations and
+# worse after 60. One seed of each proves little; the other seeds are queued (the study's
+# README).
 #
 # ## Try this
 #

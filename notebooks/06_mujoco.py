@@ -373,10 +373,14 @@ if quality:
 # its IRL run's own policy): the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
 # fresh SAC the same return, about a third of the expert's, which is what standing in place for
 # 1000 steps earns, while the same SAC on the task's own reward (the "true reward" rows) gets
-# past 90% of the expert in those 200k steps; and neither reward's correlation with the task's
-# reward has moved far from its initialisation's. So on Hopper the speed-up of ERB+EQB is its
-# policy's, reached through its critic's targets on the expert rows, before its reward has
-# learned to pay for moving. The snapshots of iteration 60, the other seeds and SQIL are queued
+# past 90% of the expert in those 200k steps. After 60 updates MaxEntIRL's reward teaches a
+# fresh SAC to hop forward, to about two thirds of the expert, and ERB+EQB's to little more
+# than a third, although ERB+EQB's own policy is then at the expert's level and MaxEntIRL's at
+# a third. Both rewards rank the states more like the task's reward as they are updated (the
+# pooled Spearman correlation goes from about 0 to about 0.4 by iteration 60, at about the same
+# pace), and they part on the random policy's states, which MaxEntIRL's reward ranks better.
+# So on Hopper the speed-up of ERB+EQB is its policy's, reached through its critic's targets on
+# the expert rows, not its reward's. The other seeds, ERB's snapshots and SQIL are queued
 # (`queue/QUEUE.md`).
 
 # %% [markdown]

@@ -517,26 +517,35 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
     the expert"; notebook 6: "the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
     fresh SAC the same return, about a third of the expert's ..., while the same SAC on the
-    task's own reward ... gets past 90% of the expert in those 200k steps"."""
+    task's own reward ... gets past 90% of the expert in those 200k steps"; and after 60
+    (both): "ERB+EQB's own policy is still at the expert's level and MaxEntIRL's at a third, but a
+    fresh SAC on MaxEntIRL's reward gets to about two thirds of the expert and on ERB+EQB's to
+    little more than a third"; notebook 6: "the pooled Spearman correlation goes from about 0 to
+    about 0.4 by iteration 60, at about the same pace, and they part on the random policy's
+    states, which MaxEntIRL's reward ranks better"."""
     from mujoco_exp.transfer import shipped_expert_return, transfer_results
 
     expert = shipped_expert_return("Hopper-v5")
     transfers = {
-        r.method: r
+        (r.method, r.source_iteration): r
         for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
-        if r.method and r.source_iteration == 10 and r.source_seed == 3 and r.finished
+        if r.method and r.source_seed == 3 and r.finished
     }
-    eqb, base = transfers["maxentirl/erb+eqb"], transfers["maxentirl/none"]
+    eqb, base = transfers["maxentirl/erb+eqb", 10], transfers["maxentirl/none", 10]
 
-    def own(bootstrap: str) -> float:
+    def own(bootstrap: str, iteration: int) -> float:
         path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3"
         with open(path / "metrics.csv", newline="") as f:
-            return float(list(csv.DictReader(f))[9]["det_return_mean"]) / expert
+            return float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"]) / expert
 
-    assert own("erb+eqb") >= 0.9 and 0.25 <= own("none") <= 0.4
+    for iteration in (10, 60):  # "at the expert's level", "a third"
+        assert own("erb+eqb", iteration) >= 0.9 and 0.25 <= own("none", iteration) <= 0.4
     for r in (eqb, base):
         assert 0.25 <= r.final / expert <= 0.4  # "about a third"
     assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
+    eqb60, base60 = transfers["maxentirl/erb+eqb", 60], transfers["maxentirl/none", 60]
+    assert 0.55 <= base60.final / expert <= 0.75  # "about two thirds"
+    assert 0.33 <= eqb60.final / expert <= 0.45  # "little more than a third"
     control = [
         r
         for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
@@ -544,3 +553,50 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     ]
     # "the same SAC on the task's own reward ... gets past 90% of the expert in those 200k steps"
     assert control and all(r.finished and r.final / expert > 0.9 for r in control)
+
+    from mujoco_exp.reward_quality import correlations, load_state_set
+    from mujoco_exp.snapshots import load_snapshot
+
+    states = load_state_set(ROOT / "results" / "mujoco" / "Hopper-v5-reward" / "states.npz")
+    runs = ROOT / "results" / "mujoco" / "Hopper-v5-fixed"
+    spearman = {  # (iteration 0, iteration 60) per method: {source: Spearman}
+        b: [
+            {k: v[1] for k, v in correlations(load_snapshot(path)[0], states).items()}
+            for path in (runs / b / "seed3" / "reward" / f"iter{i:04d}.pt" for i in (0, 60))
+        ]
+        for b in ("erb+eqb", "none")
+    }
+    for start, end in spearman.values():  # "from about 0 to about 0.4"
+        assert abs(start["all"]) < 0.1 and 0.35 <= end["all"] <= 0.5
+    assert abs(spearman["erb+eqb"][1]["all"] - spearman["none"][1]["all"]) < 0.05
+    assert spearman["none"][1]["random"] > spearman["erb+eqb"][1]["random"] + 0.1
+
+
+def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers():
+    """README.md's paragraph "What ERB+EQB accelerates on Hopper" quotes, for seed 3, the fresh
+    SAC's share of the expert on each reward and the IRL run's own policy at iterations 10 and
+    60, and the true-reward control's range, all read here from the committed runs."""
+    from mujoco_exp.transfer import shipped_expert_return, transfer_results
+
+    expert = shipped_expert_return("Hopper-v5")
+    study = ROOT / "results" / "mujoco" / "Hopper-v5-reward"
+    runs = [r for r in transfer_results(study) if r.finished]
+    fresh = {(r.method, r.source_iteration): r.final / expert for r in runs if r.source_seed == 3}
+    control = sorted(r.final / expert for r in runs if not r.method)
+
+    def own(bootstrap: str, iteration: int) -> float:
+        path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3"
+        with open(path / "metrics.csv", newline="") as f:
+            return float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"]) / expert
+
+    text = " ".join((ROOT / "README.md").read_text().split())
+    eqb, base = "maxentirl/erb+eqb", "maxentirl/none"
+    for quote in (
+        f"reaches {fresh[eqb, 10]:.0%} of the expert on the reward of iteration 10 and "
+        f"{fresh[eqb, 60]:.0%} on that of iteration 60",
+        f"own policy is at {own('erb+eqb', 10):.0%} and {own('erb+eqb', 60):.0%}",
+        f"it reaches {fresh[base, 10]:.0%} and {fresh[base, 60]:.0%}, its own policy "
+        f"{own('none', 10):.0%} and {own('none', 60):.0%}",
+        f"the same SAC reaches {control[0]:.0%}-{control[-1]:.0%}".replace("%-", "-"),
+    ):
+        assert quote in text, quote
