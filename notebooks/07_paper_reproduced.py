@@ -817,14 +817,14 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #    ```
 #
 #    The speed-ups and where the runs end; no order changes. ERB+EQB's mean curve reaches 50%,
-#    70% and 90% of the expert's return at iterations 3, 4 and 8 at either budget, and of the 9
+#    70% and 90% of the expert's return at iterations 4, 4 and 8 at either budget, and of the 9
 #    comparisons, ours agree with the paper's order in 7, disagree in 0 and cannot tell in 2 (ERB
 #    against MaxEntIRL at 70% and 90%: neither got there). ERB+EQB's speed-up over MaxEntIRL
-#    is a lower bound wherever MaxEntIRL never got there: at the three levels it is 17.67x,
-#    > 15.00x and > 7.50x over 60 iterations, and it becomes > 10.00x, > 7.50x and > 3.75x over
+#    is a lower bound wherever MaxEntIRL never got there: at the three levels it is 14.00x,
+#    > 15.00x and > 7.50x over 60 iterations, and it becomes > 7.50x, > 7.50x and > 3.75x over
 #    30 (the paper's: 21.00x, 18.00x and more than 10.53x). The table of where each run ends
-#    changes most. Over iterations 26 to 30: MaxEntIRL at 897 (28% of the expert's return),
-#    ERB at 1320 (41%), ERB+EQB at 965 (30%): ERB+EQB, ahead of both at 10 iterations and at 60,
+#    changes most. Over iterations 26 to 30: MaxEntIRL at 938 (29% of the expert's return),
+#    ERB at 1320 (41%), ERB+EQB at 1083 (34%): ERB+EQB, ahead of both at 10 iterations and at 60,
 #    is behind ERB here, in one of its falls (section 5 counts them).
 #
 #    </details>

@@ -18,13 +18,13 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     cited = {
         "idp_smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
         "Hopper-v5-fixed/report/report.md": [
-            "41, > 60, 54",
+            "41, > 60, 54, > 60",
             "30, > 60, 23",
-            "| 4, 2, 4 |",
-            "| 5, 3, 4 |",
-            "1800 (56%)",
+            "| 4, 2, 4, 4 |",
+            "| 5, 3, 4, 8 |",
+            "1626 (51%)",
             "2072 (65%)",
-            "2571 (80%)",
+            "2728 (85%)",
         ],
         "Hopper-v5-eqb-stability/README.md": ["20% (347, 944)", "22% (388, 1001)", "59%"],
     }
