@@ -14,8 +14,11 @@ import re
 import numpy as np
 import pytest
 
+from coursekit import NOTEBOOKS
+from coursekit.student import HINT_OPEN as HINT
+from coursekit.student import SOLUTION_OPEN as SOLUTION
 from tests.helpers.course_build import ROOT
-from tests.helpers.try_this import HINT, NOTEBOOKS, SOLUTION, assert_quoted, try_this_items
+from tests.helpers.try_this import assert_quoted, try_this_items
 from toytree import ToyConfig, TreeMDP, course_curves, meta_policy, recipes, train
 from toytree.claims import plateau
 from toytree.levels import first_at_or_above

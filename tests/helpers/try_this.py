@@ -8,19 +8,8 @@ import re
 
 import jupytext
 
+from coursekit.student import SOLUTION_OPEN
 from tests.helpers.course_build import ROOT
-
-NOTEBOOKS = [
-    "01_irl_on_a_tree",
-    "02_erb",
-    "03_eqb",
-    "04_shaky_hands",
-    "05_branching",
-    "06_mujoco",
-    "07_paper_reproduced",
-]
-HINT = "<details><summary>Hint</summary>"
-SOLUTION = "<details><summary>Solution</summary>"
 
 
 @functools.cache
@@ -41,7 +30,7 @@ def try_this_items(name: str) -> dict[int, str]:
 def solution(name: str, item: int) -> str:
     """The text of one item's Solution block, with its lines joined (prose wraps anywhere)."""
     text = try_this_items(name)[item]
-    start = text.index(SOLUTION) + len(SOLUTION)
+    start = text.index(SOLUTION_OPEN) + len(SOLUTION_OPEN)
     return " ".join(text[start : text.index("</details>", start)].split())
 
 
