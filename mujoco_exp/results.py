@@ -9,8 +9,9 @@ level, and the paper's numbers beside them.
   project's one "never reached", ``toytree.levels``), shown ``"> N"`` by ``fmt_iters``, where
   N is the iterations run; ``ahead_of`` orders two such counts; ``level_firsts``: a group's
   at each of ``LEVELS``.
-- ``PAPER_ITERATIONS``, ``PAPER_EXPERT``, ``paper_iterations``: the paper's Tables 3, 1, 4
-  and 2, as the same (first, iterations run) pairs as ours.
+- ``PAPER_ITERATIONS``, ``PAPER_EXPERT``, ``paper_iterations``: the paper's Tables 3, 1 and 4
+  (iterations to 50, 70 and 90%), as the same (first, iterations run) pairs as ours, and its
+  Table 2 (the demonstrations' average return).
 
 The expert level is the demonstrations' average return, as in the paper, whose levels are
 shares of its "Average Demonstration Performance" (Table 2); the expert's return in a fresh
