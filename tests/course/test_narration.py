@@ -512,6 +512,17 @@ def test_every_quotation_of_the_paper_is_word_for_word_the_paper_s():
 # ---- 03_eqb and 06_mujoco: what EQB accelerates on Hopper ---------------------------------
 
 
+def seed3_own_share(bootstrap: str, iteration: int) -> float:
+    """The Hopper headline's seed-3 run's own deterministic return at ``iteration``, as a share
+    of the shipped expert's: what the IRL run's policy did beside each transfer."""
+    from mujoco_exp.transfer import shipped_expert_return
+
+    path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3" / "metrics.csv"
+    with open(path, newline="") as f:
+        value = float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"])
+    return value / shipped_expert_return("Hopper-v5")
+
+
 def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level and
     MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
@@ -533,13 +544,9 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     }
     eqb, base = transfers["maxentirl/erb+eqb", 10], transfers["maxentirl/none", 10]
 
-    def own(bootstrap: str, iteration: int) -> float:
-        path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3"
-        with open(path / "metrics.csv", newline="") as f:
-            return float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"]) / expert
-
     for iteration in (10, 60):  # "at the expert's level", "a third"
-        assert own("erb+eqb", iteration) >= 0.9 and 0.25 <= own("none", iteration) <= 0.4
+        assert seed3_own_share("erb+eqb", iteration) >= 0.9
+        assert 0.25 <= seed3_own_share("none", iteration) <= 0.4
     for r in (eqb, base):
         assert 0.25 <= r.final / expert <= 0.4  # "about a third"
     assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
@@ -584,19 +591,15 @@ def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers()
     fresh = {(r.method, r.source_iteration): r.final / expert for r in runs if r.source_seed == 3}
     control = sorted(r.final / expert for r in runs if not r.method)
 
-    def own(bootstrap: str, iteration: int) -> float:
-        path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3"
-        with open(path / "metrics.csv", newline="") as f:
-            return float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"]) / expert
-
     text = " ".join((ROOT / "README.md").read_text().split())
     eqb, base = "maxentirl/erb+eqb", "maxentirl/none"
     for quote in (
         f"reaches {fresh[eqb, 10]:.0%} of the expert on the reward of iteration 10 and "
         f"{fresh[eqb, 60]:.0%} on that of iteration 60",
-        f"own policy is at {own('erb+eqb', 10):.0%} and {own('erb+eqb', 60):.0%}",
+        f"own policy is at {seed3_own_share('erb+eqb', 10):.0%} and "
+        f"{seed3_own_share('erb+eqb', 60):.0%}",
         f"it reaches {fresh[base, 10]:.0%} and {fresh[base, 60]:.0%}, its own policy "
-        f"{own('none', 10):.0%} and {own('none', 60):.0%}",
+        f"{seed3_own_share('none', 10):.0%} and {seed3_own_share('none', 60):.0%}",
         f"the same SAC reaches {control[0]:.0%}-{control[-1]:.0%}".replace("%-", "-"),
     ):
         assert quote in text, quote
