@@ -8,10 +8,12 @@ which the mean reaches ``--level`` (0.9) times the expert's return: the demonstr
 return (``demo_return_mean`` in the demos' .json), as in the paper (its Table 2). A run stops
 there unless ``--full-curves``.
 
-    python benchmarks/sb3_rl_from_demos.py --seeds 3 --steps 100000 --out results/mujoco/sb3-rlfd
+    python benchmarks/sb3_rl_from_demos.py --seeds 3 --steps 100000 \
+        --out results/mujoco/InvertedDoublePendulum-v5-sb3-rlfd
 
-Writes under ``--out``: ``runs/METHOD-sSEED.csv``, one per finished run (a rerun skips those,
-so an interrupted benchmark resumes run by run; ``settings.json`` refuses other settings),
+Writes under ``--out``: ``METHOD/seedSEED/curve.csv`` (the layout of every study folder), one
+per finished run (a rerun skips those, so an interrupted benchmark resumes run by run;
+``settings.json`` refuses other settings),
 ``curves.csv``, ``steps_to_level.csv`` and ``sb3_rl_from_demos.png``; prints the table.
 Cost: about 40-48 environment steps/s (one SAC update each, batch 256) on one core of the
 project's 2-core machine with the other core busy.
@@ -164,7 +166,7 @@ def main() -> None:
     torch.set_num_threads(1)  # one core per benchmark process, as every run in this project
 
     out = Path(args.out)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     # Finished runs are reused, so they must come from the same settings (more seeds or
     # methods may be added).
     settings = {
@@ -177,8 +179,9 @@ def main() -> None:
     curves: list[dict] = []
     for seed in seeds:
         for method in methods:
-            path = out / "runs" / f"{method}-s{seed}.csv"
+            path = out / method / f"seed{seed}" / "curve.csv"
             if not path.exists():
+                path.parent.mkdir(parents=True, exist_ok=True)
                 rows = run_one(args, method, seed, level)
                 tmp = path.with_suffix(".tmp")
                 with tmp.open("w", newline="") as f:

@@ -3,8 +3,8 @@
 MaxEntIRL without bootstrapping and with ERB+EQB run side by side (one process each, so both
 cores work) from the shipped expert, and the deterministic-return curves are redrawn as the
 iterations finish: ``OUT/demo.png`` is rewritten after every poll and one status line is
-printed. Both runs are ordinary resumable IRL run folders (``OUT/ENV/maxentirl_none/seed0``,
-``.../maxentirl_erb+eqb/seed0``), so an interrupted demo continues where it stopped and
+printed. Both runs are ordinary resumable IRL run folders (``OUT/ENV-maxentirl/none/seed0``,
+``.../erb+eqb/seed0``), so an interrupted demo continues where it stopped and
 ``report OUT`` tabulates it like any sweep.
 """
 

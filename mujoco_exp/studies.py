@@ -122,7 +122,7 @@ def status_rows(studies: list[Study], seconds_per_iteration: float) -> list[list
     """Per study: its name, run folders with results, queued runs, queued runs not run yet,
     queued iterations to go, the core-hours they cost at ``seconds_per_iteration`` ("-" for
     none), and a status: "run (no queue)", "**not run yet**" (a queue and no result), the
-    number of queued runs not run yet, or "queue started"."""
+    number of queued runs not run yet, "queue started", or "done" (every queued run finished)."""
     rows = []
     for s in studies:
         to_go = sum(r.iterations - r.rows for r in s.queued if r.status != "done")
@@ -132,6 +132,8 @@ def status_rows(studies: list[Study], seconds_per_iteration: float) -> list[list
             status = "**not run yet**"
         else:
             status = f"{len(s.not_run)} queued runs not run yet" if s.not_run else "queue started"
+            if not to_go:
+                status = "done"
         hours = f"{to_go * seconds_per_iteration / 3600:.1f}" if to_go else "-"
         rows.append(
             [s.name, s.runs_with_results, len(s.queued), len(s.not_run), to_go, hours, status]

@@ -174,13 +174,15 @@ def make_tasks(
     demos: str,
     out: str,
 ) -> list[IRLConfig]:
-    """One config per env x method x seed; ``demos`` may contain ``{env}``. A grid that names
-    a run twice (``--seeds 0,0``) is refused: two processes would write one folder."""
+    """One config per env x method x seed, writing ``OUT/ENV-OBJECTIVE/BOOTSTRAP/seedSEED`` (the
+    layout of every study folder under ``results/mujoco``: ``ENV-STUDY/VARIANT/seedSEED``);
+    ``demos`` may contain ``{env}``. A grid that names a run twice (``--seeds 0,0``) is refused:
+    two processes would write one folder."""
     tasks = []
     for env in envs:
         for objective, bootstrap in methods:
             for seed in seeds:
-                folder = Path(out) / env / f"{objective}_{bootstrap}" / f"seed{seed}"
+                folder = Path(out) / f"{env}-{objective}" / bootstrap / f"seed{seed}"
                 task = dataclasses.replace(
                     base,
                     env=env,

@@ -475,14 +475,14 @@ if live_rows:
 #    <details><summary>Solution</summary>
 #
 #    Set `LIVE_ITERATIONS = 20` in the live cell and run it and the report cell after it; the
-#    report's "Iterations to 50%" table answers the question for your run. The closest committed
-#    run is `results/mujoco/idp_smoke/` (its `README.md` and `report/report.md`): the same task
-#    and expert (deterministic return 9359.6), MaxEntIRL, seed 0, six iterations of 5000 steps
-#    each. There ERB+EQB passed half of the expert's return at iteration 2 (10,000 steps) and
-#    90% at iteration 3, then fell back and climbed again (3765, 7497, 7498); MaxEntIRL stayed
-#    at 33-39 and did not pass half in six iterations (30,000 steps). Your 20 short iterations
-#    are 20,000 steps, so expect MaxEntIRL not to get there either, and ERB+EQB to pass half at
-#    some point, maybe not for good: one seed can pass a level and fall back.
+#    report's "Iterations to 50%" table answers the question for your run. The closest committed run
+#    is `results/mujoco/InvertedDoublePendulum-v5-smoke/` (its `README.md` and `report/report.md`):
+#    the same task and expert (deterministic return 9359.6), MaxEntIRL, seed 0, six iterations of
+#    5000 steps each. There ERB+EQB passed half of the expert's return at iteration 2 (10,000 steps)
+#    and 90% at iteration 3, then fell back and climbed again (3765, 7497, 7498); MaxEntIRL stayed
+#    at 33-39 and did not pass half in six iterations (30,000 steps). Your 20 short iterations are
+#    20,000 steps, so expect MaxEntIRL not to get there either, and ERB+EQB to pass half at some
+#    point, maybe not for good: one seed can pass a level and fall back.
 #
 #    </details>
 #

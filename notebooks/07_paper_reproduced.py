@@ -424,7 +424,7 @@ else:
 # evaluation printed beside it.
 # `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (3 seeds x 60
 # iterations of each method; its README says how they were run, and
-# `results/mujoco/Hopper-v5/` keeps the earlier runs that predate two fixes). The paper's
+# `results/mujoco/Hopper-v5-mlp-reward/` keeps the earlier runs that predate two fixes). The paper's
 # numbers are its tables as `mujoco_exp.results` holds them (README.md quotes the same), read
 # by `results.paper_iterations`; the paper ran Hopper-v2 with its own expert. The runs are read
 # and counted by `mujoco_exp.results` (`load_groups`, `level_firsts`), tabulated by

@@ -16,7 +16,7 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     nb = "06_mujoco"
     mujoco = ROOT / "results" / "mujoco"
     cited = {
-        "idp_smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
+        "InvertedDoublePendulum-v5-smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
         "Hopper-v5-fixed/report/report.md": [
             "41, > 60, 54, > 60",
             "30, > 60, 23",
@@ -31,7 +31,7 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     for path, numbers in cited.items():
         text = (mujoco / path).read_text()
         assert all(n in text for n in numbers), (path, [n for n in numbers if n not in text])
-        item = 1 if path.startswith("idp") else 2
+        item = 1 if path.startswith("InvertedDoublePendulum") else 2
         assert_quoted(nb, item, f"results/mujoco/{path.split('/')[0]}")
     # the smoke check's numbers, as the solution quotes them, are its runs' own
     assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
@@ -39,7 +39,7 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
 
     smoke = {
         g.bootstrap: g.det[0].round().astype(int).tolist()
-        for g in load_groups([str(mujoco / "idp_smoke")])
+        for g in load_groups([str(mujoco / "InvertedDoublePendulum-v5-smoke")])
     }
     assert smoke["erb+eqb"][3:] == [3765, 7497, 7498]
     assert (min(smoke["none"]), max(smoke["none"])) == (33, 39)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from mujoco_exp import studies
@@ -29,6 +30,9 @@ def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
     (tmp_path / "queued-only").mkdir()
     (tmp_path / "queued-only" / "queue.txt").write_text("none 0 --iterations 5\n")
     (tmp_path / "empty").mkdir()
+    (tmp_path / "finished").mkdir()
+    (tmp_path / "finished" / "queue.txt").write_text("none 0 --iterations 2\n")
+    write_metrics(tmp_path / "finished" / "none" / "seed0", ["40", "41"])
     runs = studies.queued_runs(study / "queue.txt")
     assert [(r.name, r.seed, r.iterations, r.rows, r.status) for r in runs] == [
         ("paper", 0, 20, 20, "done"),
@@ -36,7 +40,11 @@ def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
         ("long", 0, 60, 0, "not run yet"),
     ]
     by_name = {s.name: s for s in studies.study_status(tmp_path)}
-    assert sorted(by_name) == ["queued-only", "study"]  # "empty" holds neither runs nor queue
+    assert sorted(by_name) == [
+        "finished",
+        "queued-only",
+        "study",
+    ]  # "empty" holds neither runs nor queue
     assert by_name["study"].runs_with_results == 2
     assert [r.name for r in by_name["study"].not_run] == ["long"]
     assert by_name["queued-only"].runs_with_results == 0
@@ -44,6 +52,7 @@ def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
     assert studies.committed_seconds(study) == (40 * 20 + 50 + 60, 22, 2)
     assert studies.committed_seconds(tmp_path / "empty") == (0.0, 0, 0)
     assert studies.status_rows(list(by_name.values()), seconds_per_iteration=360.0) == [
+        ["finished", 1, 1, 0, 0, "-", "done"],
         ["queued-only", 0, 1, 1, 5, "0.5", "**not run yet**"],
         ["study", 2, 3, 1, 17 + 60, "7.7", "1 queued runs not run yet"],
     ]
@@ -52,7 +61,8 @@ def test_study_status_reads_queues_as_queue_sh_does(tmp_path):
 
 def test_the_committed_study_folders_have_a_status():
     by_name = {s.name: s for s in studies.study_status(RESULTS / "mujoco")}
-    assert by_name["Hopper-v5"].runs_with_results > 0 and not by_name["Hopper-v5"].queued
+    first = by_name["Hopper-v5-mlp-reward"]
+    assert first.runs_with_results == 9 and all(r.status == "done" for r in first.queued)
     stability = by_name["Hopper-v5-eqb-stability"]
     assert len(stability.queued) == len(
         [
@@ -68,7 +78,7 @@ def test_rerun_configs_rebuild_each_committed_run_and_its_command_line(tmp_path)
     from mujoco_exp.config import IRLConfig
     from toytree.configcli import config_from_args
 
-    hopper = RESULTS / "mujoco" / "Hopper-v5"
+    hopper = RESULTS / "mujoco" / "Hopper-v5-mlp-reward"
     tasks = studies.rerun_configs(hopper, tmp_path / "hopper", ROOT)
     assert len(tasks) == len(list(hopper.glob("*/seed*/config.json")))
     first = tasks[0]
@@ -150,3 +160,21 @@ def test_both_expert_tables_show_every_shipped_experts_measured_returns():
         for table in tables:
             [row] = [line for line in table if line.startswith(f"| {meta['env']} |")]
             assert [cell.strip() for cell in row.strip("|").split("|")][-3:] == expected, row
+
+
+def test_every_study_folder_is_env_study_variant_seed():
+    """One layout for every study under results/mujoco: ENV[-STUDY]/VARIANT/seedSEED/..., with
+    the study's README, queue and shared files at its top and its tables under report/."""
+    from gymnasium.envs.registration import registry
+
+    folders = [p for p in (RESULTS / "mujoco").iterdir() if p.is_dir()]
+    assert len(folders) >= 13
+    for study in folders:
+        name = re.fullmatch(r"([A-Za-z0-9]+-v\d+)((?:-[a-z0-9]+)*)", study.name)
+        assert name and name[1] in registry, study.name
+        assert (study / "README.md").exists(), study.name
+        for path in study.rglob("*"):
+            parts = path.relative_to(study).parts
+            if path.is_dir() or len(parts) == 1 or parts[0] == "report" or parts[0][0] == ".":
+                continue
+            assert len(parts) >= 3 and re.fullmatch(r"seed\d+", parts[1]), path

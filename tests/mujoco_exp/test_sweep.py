@@ -42,8 +42,8 @@ def test_local_and_ray_backends_run_the_same_runs(tmp_path):
         assert sweep(tasks, backend, jobs=2) == []
     local, ray = metrics(tmp_path / "local"), metrics(tmp_path / "ray")
     assert sorted(local) == [
-        f"{ENV}/maxentirl_erb+eqb/seed0/metrics.csv",
-        f"{ENV}/maxentirl_none/seed0/metrics.csv",
+        f"{ENV}-maxentirl/erb+eqb/seed0/metrics.csv",
+        f"{ENV}-maxentirl/none/seed0/metrics.csv",
     ]
     assert local == ray and all(len(rows) == 1 for rows in local.values())
     with pytest.raises(UserError, match="unknown backend"):
