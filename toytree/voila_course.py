@@ -3,7 +3,16 @@
 Voila with the course's template (``share/jupyter/voila/templates/course``): no request leaves
 the machine (Voila's lab template links FontAwesome from a CDN), and the cells tagged
 ``remove-cell`` (self-checks, timings) are hidden as in the book. Options after NOTEBOOK go to
-Voila unchanged. (Voila 0.5.11's ``--progressive_rendering=True`` is not used: here its pages
+Voila unchanged.
+
+A single notebook is served with a preheated kernel (Voila's ``--preheat_kernel=True``, a pool
+of one): the server starts running the notebook as soon as it starts, before any page asks for
+it. A page opened once that run is done is served at once; a page opened while it runs shows
+the cells finished so far and the rest as they finish (so the first slider figure appears when
+its cell is done, not when the whole notebook is). After a page takes the kernel, the next one
+is preheated for a reload. A folder is served without it (Voila would preheat every notebook
+under it at once). ``--preheat_kernel=False`` turns it off. (Voila 0.5.11's
+``--progressive_rendering=True``, which cannot be combined with it, is not used: here its pages
 never ran a cell.)
 """
 
@@ -22,7 +31,11 @@ def voila_command(arguments: list[str]) -> tuple[list[str], dict[str, str]]:
     Voila's options) with the course template; Voila finds it on the Jupyter data path."""
     paths = [str(SHARE), os.environ.get("JUPYTER_PATH", "")]
     env = dict(os.environ, JUPYTER_PATH=os.pathsep.join(p for p in paths if p))
-    return [sys.executable, "-m", "voila", f"--template={TEMPLATE}", *arguments], env
+    preheat = []
+    if arguments and Path(arguments[0]).is_file():
+        if not any(a.startswith("--preheat_kernel") for a in arguments):
+            preheat = ["--preheat_kernel=True", "--pool_size=1"]
+    return [sys.executable, "-m", "voila", f"--template={TEMPLATE}", *preheat, *arguments], env
 
 
 def main() -> None:
