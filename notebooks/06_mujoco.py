@@ -345,9 +345,7 @@ if stability:
 # - **correlations**: how each snapshot's r(s) ranks a fixed set of states (the expert's, a
 #   random policy's, a middling policy's) against the reward the task paid on arriving there.
 #
-# SQIL (Reddy et al., 2019) sits beside them: the same half-expert batches with reward 1 on
-# expert rows and 0 on learner rows, and no reward learning at all. The cell prints what is
-# committed so far.
+# SQIL (Reddy et al., 2019) sits beside them, in the cell after the next one.
 
 # %%
 from mujoco_exp.reward_quality import quality_table
@@ -380,8 +378,57 @@ if quality:
 # pooled Spearman correlation goes from about 0 to about 0.4 by iteration 60, at about the same
 # pace), and they part on the random policy's states, which MaxEntIRL's reward ranks better.
 # So on Hopper the speed-up of ERB+EQB is its policy's, reached through its critic's targets on
-# the expert rows, not its reward's. The other seeds, ERB's snapshots and SQIL are queued
+# the expert rows, not its reward's. The other seeds and ERB's snapshots are queued
 # (`queue/QUEUE.md`).
+
+# %% [markdown]
+# SQIL (Reddy et al., 2019) is the same half-expert batches with reward 1 on the expert rows
+# and 0 on the learner rows, SAC's own target and no reward learning at all
+# (`results/mujoco/Hopper-v5-sqil/`, the headline's settings, 60 iterations). If ERB+EQB's
+# first rise on Hopper comes through its critic's targets on the expert rows, SQIL, which has
+# only those, should rise as fast. The cell puts each SQIL seed beside the headline's ERB+EQB
+# run of the same seed: its first iteration at 90% of the expert, the share of the iterations
+# from then on still at 90% or more ("stays"), and its mean return over iterations 11-60,
+# after the first rise.
+
+# %%
+from mujoco_exp.report import stays_fraction
+from mujoco_exp.results import first_reach, load_groups
+
+sqil_rows = {}
+with contextlib.chdir(ROOT):
+    beside = [g for g in load_groups([str(shipped / "Hopper-v5-fixed")]) if g.bootstrap != "erb"]
+    sqil_groups = load_groups([str(shipped / "Hopper-v5-sqil")])
+sqil_seeds = sqil_groups[0].seeds if sqil_groups else []
+for g in sqil_groups + beside:
+    for seed, curve in zip(g.seeds, g.det, strict=True):
+        if seed in sqil_seeds:
+            first = first_reach(curve, 0.9 * g.expert)
+            stays = stays_fraction(curve, 0.9 * g.expert)
+            sqil_rows[g.bootstrap, seed] = (first, stays, curve[10:].mean() / g.expert)
+            print(
+                f"{g.method:22s} seed {seed}: first at 90% "
+                + ("never" if np.isnan(first) else f"{first:.0f}")
+                + ", stays "
+                + ("-" if np.isnan(stays) else f"{stays:.0%}")
+                + f", mean over iterations 11-{curve.size}: {curve[10:].mean() / g.expert:.0%}"
+            )
+if not sqil_rows:
+    print("No SQIL run is committed yet (results/mujoco/Hopper-v5-sqil/queue.txt).")
+
+# %% [markdown]
+# What it says (seeds 0 and 1, the two SQIL seeds committed so far): SQIL, with its reward fixed
+# at 1 and 0, reaches 90% of the expert at iterations 2 and 3, as soon as ERB+EQB (5 and 3), so
+# on Hopper the first rise needs no learned reward at all. What SQIL lacks is coming back: from
+# iteration 9 (seed 0) and 8 (seed 1) it stands at about 1000, a third of the expert, where
+# MaxEntIRL stands (their means over iterations 11-60: 31% and 30% against MaxEntIRL's 30% and
+# 34%), and is at 90% in only 3% and 5% of its iterations from the first one at 90%. ERB+EQB on
+# the same seeds is there in 46% and 55% of them, and averages 51% and 67% over iterations
+# 11-60. So what ERB+EQB has beyond SQIL, its learned reward or the expert's next action a'_E
+# in its target, is what brings it back. These runs cannot tell which; the first stability
+# study's `frozen-reward` run (ERB+EQB with r(s) never updated; 20 iterations) comes back too
+# (at 90% in 33% and 33% of its iterations), which points at a'_E. Two seeds prove little;
+# SQIL's seeds 2-4 are queued.
 
 # %% [markdown]
 # ## A short live run

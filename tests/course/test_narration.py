@@ -603,3 +603,47 @@ def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers()
         f"the same SAC reaches {control[0]:.0%}-{control[-1]:.0%}".replace("%-", "-"),
     ):
         assert quote in text, quote
+
+
+def test_notebook_6_sqil_rises_as_fast_as_erb_eqb_and_does_not_come_back():
+    """Checks notebook 6's SQIL cell: "SQIL ... reaches 90% of the expert at iterations 2 and 3,
+    as soon as ERB+EQB (5 and 3)"; "from iteration 9 (seed 0) and 8 (seed 1) it stands at about
+    1000 ... (their means over iterations 11-60: 31% and 30% against MaxEntIRL's 30% and 34%),
+    and is at 90% in only 3% and 5% of its iterations from the first one at 90%. ERB+EQB on the
+    same seeds is there in 46% and 55% of them, and averages 51% and 67%"; and the first
+    stability study's frozen-reward run "at 90% in 33% and 33% of its iterations"."""
+    import contextlib
+
+    from mujoco_exp.report import stays_fraction
+    from mujoco_exp.results import first_reach, load_groups
+
+    mujoco = ROOT / "results" / "mujoco"
+    with contextlib.chdir(ROOT):
+        groups = load_groups([str(mujoco / "Hopper-v5-sqil"), str(mujoco / "Hopper-v5-fixed")])
+        stability = load_groups([str(mujoco / "Hopper-v5-eqb-stability")])
+    by = {g.bootstrap: g for g in groups}
+    sqil = by["sqil"]
+    assert sqil.seeds[:2] == [0, 1] and sqil.det.shape[1] == 60
+
+    def seeds01(bootstrap, statistic):
+        g = by[bootstrap]
+        return [round(100 * statistic(g.det[g.seeds.index(s)], g.expert)) for s in (0, 1)]
+
+    def first(c, e):
+        return first_reach(c, 0.9 * e) / 100
+
+    def stays(c, e):
+        return stays_fraction(c, 0.9 * e)
+
+    def mean_after(c, e):
+        return c[10:].mean() / e
+
+    assert seeds01("sqil", first) == [2, 3] and seeds01("erb+eqb", first) == [5, 3]
+    assert seeds01("sqil", stays) == [3, 5] and seeds01("erb+eqb", stays) == [46, 55]
+    assert seeds01("sqil", mean_after) == [31, 30] and seeds01("none", mean_after) == [30, 34]
+    assert seeds01("erb+eqb", mean_after) == [51, 67]
+    for seed, since in ((0, 9), (1, 8)):
+        standing = sqil.det[seed, since - 1 :]
+        assert abs(np.median(standing) - 1000) < 10  # "stands at about 1000"
+    frozen = next(g for g in stability if g.method == "maxentirl/erb+eqb [frozen r]")
+    assert [round(100 * stays(c, frozen.expert)) for c in frozen.det] == [33, 33]
