@@ -647,3 +647,5 @@ def test_notebook_6_sqil_rises_as_fast_as_erb_eqb_and_does_not_come_back():
         assert abs(np.median(standing) - 1000) < 10  # "stands at about 1000"
     frozen = next(g for g in stability if g.method == "maxentirl/erb+eqb [frozen r]")
     assert [round(100 * stays(c, frozen.expert)) for c in frozen.det] == [33, 33]
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert "(90% at iterations 2 and 3 on seeds 0 and 1, ERB+EQB 5 and 3)" in readme
