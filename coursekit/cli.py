@@ -1,8 +1,8 @@
 """``python -m coursekit``: the student edition, the slides and the handouts.
 
-    python -m coursekit student-edition --out DIR      # notebooks without solutions, and a book
+    python -m coursekit student-edition --out DIR [--book]   # notebooks without solutions, a book
     python -m coursekit slides [--build-only DIR] [NOTEBOOK]   # the lecture notebooks as slides
-    python -m coursekit handout --out DIR [--only NAME] [--no-book]   # two-page PDFs + the book
+    python -m coursekit handout --out DIR [--only NAME] [--no-book | --book-source BOOK]
 
 User errors (a bad folder, an unmarked solution, no Chromium) are one line on stderr with exit
 status 2, as in ``toytree`` and ``mujoco_exp``.
@@ -14,7 +14,7 @@ import argparse
 import time
 from pathlib import Path
 
-from coursekit import LECTURE_NOTEBOOKS, NOTEBOOKS
+from coursekit import BOOK_DIR, LECTURE_NOTEBOOKS, NOTEBOOKS
 from toytree.configcli import run_cli
 
 
@@ -28,6 +28,11 @@ def build_parser() -> argparse.ArgumentParser:
         "that builds from them",
     )
     student.add_argument("--out", type=Path, required=True, help="a new or empty folder")
+    student.add_argument(
+        "--book",
+        action="store_true",
+        help="also build its book (jupyter-book build DIR/book --warningiserror)",
+    )
 
     slides = commands.add_parser(
         "slides", help="serve the lecture notebooks as reveal.js slides with Voila (offline)"
@@ -50,7 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     handout.add_argument(
         "--only", action="append", choices=NOTEBOOKS, help="this notebook only (repeatable)"
     )
-    handout.add_argument("--no-book", action="store_true", help="skip the whole book's PDF")
+    book = handout.add_mutually_exclusive_group()
+    book.add_argument("--no-book", action="store_true", help="skip the whole book's PDF")
+    book.add_argument(
+        "--book-source",
+        type=Path,
+        default=BOOK_DIR,
+        metavar="BOOK",
+        help="the book to print (default: book; a student edition's is DIR/book)",
+    )
     return parser
 
 
@@ -65,7 +78,14 @@ def command_student_edition(args: argparse.Namespace) -> None:
         f"student edition in {args.out}: {len(removed)} notebooks, {solutions} solutions "
         f"removed, {hints} hints kept, outputs cleared ({time.perf_counter() - start:.1f} s)"
     )
-    print(f"its book: jupyter-book build {args.out / 'book'}")
+    if not args.book:
+        print(f"its book: jupyter-book build {args.out / 'book'}")
+        return
+    from coursekit import book
+
+    start = time.perf_counter()
+    index = book.build(args.out / "book", args.out / "book")
+    print(f"its book: {index} ({time.perf_counter() - start:.1f} s)")
 
 
 def command_slides(args: argparse.Namespace) -> None:
@@ -83,7 +103,8 @@ def command_handout(args: argparse.Namespace) -> None:
     from coursekit import handout
 
     names = tuple(args.only) if args.only else LECTURE_NOTEBOOKS
-    for path, pages, seconds in handout.build(args.out, names, book=not args.no_book):
+    book_dir = None if args.no_book else args.book_source
+    for path, pages, seconds in handout.build(args.out, names, book_dir):
         print(f"{path}: {pages} pages, {path.stat().st_size / 1024:.0f} KiB, {seconds:.1f} s")
 
 

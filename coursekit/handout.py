@@ -10,6 +10,10 @@ notebook's "Try this" items, without their hints. The notebook is executed first
 printed by Debian's Chromium through Playwright, with every request that is not for a local
 file refused. A page whose text would not fit is set in a smaller font until it does, so a
 handout is two pages whatever its notebook holds.
+
+The book's PDF is its one-page build (``coursekit.book``, builder ``singlehtml``) printed the
+same way, with an outline of its headings, every Hint and Solution block open and long code
+lines wrapped (paper can neither click nor scroll).
 """
 
 from __future__ import annotations
@@ -17,8 +21,6 @@ from __future__ import annotations
 import base64
 import html
 import re
-import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Iterator
@@ -27,8 +29,9 @@ from pathlib import Path
 import jupytext
 import nbformat
 from nbclient import NotebookClient
+from pypdf import PdfReader
 
-from coursekit import BOOK_DIR, NOTEBOOK_DIR
+from coursekit import BOOK_DIR, NOTEBOOK_DIR, book
 from coursekit.student import DETAILS, TRY_THIS
 from toytree.errors import UserError
 
@@ -61,6 +64,15 @@ FIT = """async () => {
         }
         if (page.scrollHeight > page.clientHeight) return false;
     }
+    return true;
+}"""
+# Readies a page of the book for paper, once MathJax has set its math.
+PRINT_BOOK = """async () => {
+    await MathJax.startup.promise;
+    for (const details of document.querySelectorAll("details")) details.open = true;
+    const style = document.createElement("style");
+    style.textContent = "pre { white-space: pre-wrap; overflow-wrap: anywhere; }";
+    document.head.append(style);
     return true;
 }"""
 
@@ -175,39 +187,29 @@ def execute(name: str) -> nbformat.NotebookNode:
 
 
 def page_count(pdf: Path) -> int:
-    """The number of pages of a PDF that Chromium wrote (its page objects are not compressed)."""
-    return len(re.findall(rb"/Type\s*/Page\b", pdf.read_bytes()))
+    """The number of pages of a PDF."""
+    return len(PdfReader(pdf).pages)
 
 
 def print_pdf(page, url: str, pdf: Path, fit: bool) -> None:
-    """Open ``url`` in ``page`` (local files only) and print it to ``pdf``."""
+    """Open ``url`` in ``page`` (local files only) and print it to ``pdf``: a handout's pages
+    fitted to A4 (``fit``), else a book page readied for paper, with an outline."""
     page.goto(url, wait_until="load", timeout=300_000)
-    if fit and not page.evaluate(FIT):
+    if not page.evaluate(FIT if fit else PRINT_BOOK):
         raise UserError(f"{url}: a page does not fit even at 5 pt")
-    if not fit:
-        page.evaluate("async () => { if (window.MathJax) await MathJax.startup.promise; }")
-    page.pdf(path=str(pdf), format="A4", print_background=True)
-
-
-def build_book_html(out: Path) -> Path:
-    """The book as one HTML page (``jupyter-book build book --builder singlehtml``)."""
-    jupyter_book = Path(sys.executable).with_name("jupyter-book")
-    command = [str(jupyter_book), "build", str(BOOK_DIR), "--builder", "singlehtml"]
-    done = subprocess.run(
-        [*command, "--path-output", str(out)], capture_output=True, text=True, check=False
-    )
-    if done.returncode != 0:
-        raise UserError(f"the book did not build: {(done.stdout + done.stderr)[-400:]}")
-    return out / "_build" / "singlehtml" / "index.html"
+    page.pdf(path=str(pdf), format="A4", print_background=True, outline=not fit, tagged=not fit)
 
 
 def build(
-    out: Path, names: tuple[str, ...], book: bool = True
+    out: Path, names: tuple[str, ...], book_dir: Path | None = BOOK_DIR
 ) -> Iterator[tuple[Path, int, float]]:
-    """Write ``out/NAME.pdf`` for each notebook and ``out/book.pdf``; yields each PDF's path,
-    page count and seconds (executing or building included)."""
+    """Write ``out/NAME.pdf`` for each notebook and ``out/book.pdf``, the PDF of the book in
+    ``book_dir`` (none if it is None); yields each PDF's path, page count and seconds
+    (executing or building included)."""
     from playwright.sync_api import sync_playwright
 
+    if book_dir is not None:
+        book.require(book_dir)  # before the notebooks run, not after
     if not CHROMIUM.exists():
         raise UserError(f"{CHROMIUM} is not installed (run .ci/course-setup as root)")
     out.mkdir(parents=True, exist_ok=True)
@@ -223,9 +225,9 @@ def build(
             pdf = out / f"{name}.pdf"
             print_pdf(page, source.as_uri(), pdf, fit=True)
             yield pdf, page_count(pdf), time.perf_counter() - start
-        if book:
+        if book_dir is not None:
             start = time.perf_counter()
-            index = build_book_html(Path(work) / "book")
-            print_pdf(page, index.as_uri(), out / "book.pdf", fit=False)
+            html = book.build(book_dir, Path(work) / "book", builder="singlehtml")
+            print_pdf(page, html.as_uri(), out / "book.pdf", fit=False)
             yield out / "book.pdf", page_count(out / "book.pdf"), time.perf_counter() - start
         browser.close()
