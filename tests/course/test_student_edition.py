@@ -1,13 +1,19 @@
 """The student edition (``python -m coursekit student-edition``): no solution reaches it, every
-hint does, no output is left, and an unmarked solution stops the build."""
+hint does, no output is left, an unmarked solution stops the build, and the book built from it
+(``--book``) shows every hint and no solution."""
 
 from __future__ import annotations
 
 import functools
+import html
+import os
+import re
 import shutil
 import tempfile
+from html.parser import HTMLParser
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 
@@ -16,6 +22,8 @@ from toytree.errors import UserError
 
 # A solution's own words, from notebook 1's first "Try this" item.
 KNOWN_SOLUTION = "251-265 with b = 5"
+# Runs of this many words are a text's own: a solution's are not in its notebook's public text.
+RUN = 8
 
 
 @functools.cache
@@ -110,3 +118,59 @@ def test_a_folder_that_is_not_empty_is_one_line_and_exit_2(tmp_path, capsys):
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "is not empty" in error
     assert (tmp_path / "kept.txt").read_text() == "mine"
+
+
+def word_runs(text: str) -> set[tuple[str, ...]]:
+    """Every run of ``RUN`` words of ``text``, Markdown or HTML (tags and punctuation, and so
+    the markup of either, are left out)."""
+    words = re.findall(r"[a-z0-9]+", html.unescape(re.sub(r"<[^>]+>", " ", text)).lower())
+    return {tuple(words[i : i + RUN]) for i in range(len(words) - RUN + 1)}
+
+
+class Prose(HTMLParser):
+    """The text of a built page outside its cells' outputs: what the edition says, not what a
+    notebook computes when it runs (a solution may quote a result that its notebook prints)."""
+
+    def __init__(self, page: str) -> None:
+        super().__init__()
+        self.depth, self.parts = 0, []
+        self.feed(page)
+
+    def handle_starttag(self, tag: str, attrs: list) -> None:
+        if tag == "div" and (self.depth or "cell_output" in (dict(attrs).get("class") or "")):
+            self.depth += 1
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "div" and self.depth:
+            self.depth -= 1
+
+    def handle_data(self, data: str) -> None:
+        if not self.depth:
+            self.parts.append(data)
+
+
+def test_the_book_built_from_the_student_edition_shows_every_hint_and_no_solution(monkeypatch):
+    """The documented command, at the smoke size; about 2 min on two free cores."""
+    monkeypatch.setitem(os.environ, "COURSE_SMOKE", "1")
+    out = Path(tempfile.mkdtemp(prefix="student-book-")) / "edition"
+    assert cli.main(["student-edition", "--out", str(out), "--book"]) == 0
+    built = out / "book" / "_build" / "html"
+    _, removed = edition()
+    for name in NOTEBOOKS:
+        page = (built / "notebooks" / f"{name}.html").read_text()
+        assert "<summary>Solution</summary>" not in page, name
+        hints = re.findall(r"<summary>Hint</summary>(.*?)</details>", page, re.S)
+        assert len(hints) == removed[name].hints, name
+        public = jupytext.writes(jupytext.read(NOTEBOOK_DIR / f"{name}.py"), fmt="md")
+        for solution in removed[name].solutions:
+            public = public.replace(solution, "")
+        # what only the solutions say (hundreds of runs of words in each notebook) is not shown
+        own = set().union(*map(word_runs, removed[name].solutions)) - word_runs(public)
+        prose = " ".join(Prose(page).parts)
+        assert len(own) > 100 and not own & word_runs(prose), name
+        # while the hints' words are, run for run: the comparison does see the rendered text
+        kept = word_runs(
+            " ".join(re.findall(r"<summary>Hint</summary>(.*?)</details>", public, re.S))
+        )
+        assert kept and kept <= word_runs(" ".join(hints)), name
+    assert "Look for" not in (built / "lecture.html").read_text()
