@@ -95,8 +95,9 @@ def chapter_title(page: str) -> str:
 
 
 def test_the_book_pdf_holds_every_chapter_in_order_its_math_and_its_figures(tmp_path, monkeypatch):
-    """The whole book at the smoke size (its build is most of the time: about 2 min on two
-    free cores); its figures are counted against the HTML book's (tests/course/test_book.py)."""
+    """The whole book at the smoke size; its figures are counted against the HTML book's, the
+    build that tests/course/test_book.py makes once a session. The book's one-page build is
+    most of the time: 350 s of the command's with two MuJoCo runs on both cores."""
     with sync_playwright() as playwright:
         launch_chromium(playwright).close()  # skips without Debian's Chromium
     monkeypatch.setitem(os.environ, "COURSE_SMOKE", "1")

@@ -150,7 +150,8 @@ class Prose(HTMLParser):
 
 
 def test_the_book_built_from_the_student_edition_shows_every_hint_and_no_solution(monkeypatch):
-    """The documented command, at the smoke size; about 2 min on two free cores."""
+    """The documented command at the smoke size: 390 s with two MuJoCo runs on both cores of
+    the machine, 90 s of CPU time."""
     monkeypatch.setitem(os.environ, "COURSE_SMOKE", "1")
     out = Path(tempfile.mkdtemp(prefix="student-book-")) / "edition"
     assert cli.main(["student-edition", "--out", str(out), "--book"]) == 0
