@@ -149,11 +149,13 @@ class Prose(HTMLParser):
             self.parts.append(data)
 
 
-def test_the_book_built_from_the_student_edition_shows_every_hint_and_no_solution(monkeypatch):
+def test_the_book_built_from_the_student_edition_shows_every_hint_and_no_solution(
+    tmp_path, monkeypatch
+):
     """The documented command at the smoke size: 390 s with two MuJoCo runs on both cores of
     the machine, 90 s of CPU time."""
     monkeypatch.setitem(os.environ, "COURSE_SMOKE", "1")
-    out = Path(tempfile.mkdtemp(prefix="student-book-")) / "edition"
+    out = tmp_path / "edition"
     assert cli.main(["student-edition", "--out", str(out), "--book"]) == 0
     built = out / "book" / "_build" / "html"
     _, removed = edition()
