@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from coursekit import BOOK_DIR, LECTURE_NOTEBOOKS, NOTEBOOKS
-from toytree.configcli import run_cli
+from toytree.configcli import run_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,6 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also build its book (jupyter-book build DIR/book --warningiserror)",
     )
+    student.set_defaults(func=command_student_edition)
 
     slides = commands.add_parser(
         "slides", help="serve the lecture notebooks as reveal.js slides with Voila (offline)"
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="write the slide notebooks into DIR and print the command that serves them",
     )
+    slides.set_defaults(func=command_slides)
 
     handout = commands.add_parser(
         "handout", help="a two-page PDF per lecture notebook and a PDF of the whole book"
@@ -64,6 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="BOOK",
         help="the book to print (default: book; a student edition's is DIR/book)",
     )
+    handout.set_defaults(func=command_handout)
     return parser
 
 
@@ -109,14 +112,4 @@ def command_handout(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    commands = {
-        "student-edition": command_student_edition,
-        "slides": command_slides,
-        "handout": command_handout,
-    }
-
-    def run() -> None:
-        args = build_parser().parse_args(argv)
-        commands[args.command](args)
-
-    return run_cli("coursekit", run)
+    return run_command("coursekit", build_parser(), argv)

@@ -22,7 +22,7 @@ from toytree.configcli import (
     comma_separated,
     config_from_args,
     finite_float,
-    run_cli,
+    run_command,
 )
 from toytree.configcli import add_config_options as add_arguments
 from toytree.errors import UserError
@@ -255,8 +255,5 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    def run() -> None:
-        args = build_parser().parse_args(argv)
-        args.func(args)
-
-    return run_cli("mujoco_exp", run, interrupted="interrupted; the last checkpoint is kept")
+    interrupted = "interrupted; the last checkpoint is kept"
+    return run_command("mujoco_exp", build_parser(), argv, interrupted)

@@ -16,7 +16,7 @@ import tempfile
 import numpy as np
 
 from toytree.config import METHODS, ToyConfig, check_method
-from toytree.configcli import Parser, config_from_args, run_cli
+from toytree.configcli import Parser, config_from_args, run_command
 from toytree.configcli import add_config_options as add_dataclass_options
 from toytree.errors import UserError
 
@@ -40,6 +40,7 @@ def build_parser() -> Parser:
     figures.add_argument("--smoke", action="store_true", help="tiny settings, a few seconds")
     figures.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     add_config_options(figures)
+    figures.set_defaults(func=command_figures)
 
     claims = commands.add_parser("claims", help="check the paper's toy claims on curves.csv")
     claims.add_argument(
@@ -56,17 +57,20 @@ def build_parser() -> Parser:
     claims.add_argument("--smoke", action="store_true", help="tiny settings for --sensitivity")
     claims.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     add_config_options(claims)
+    claims.set_defaults(func=command_claims)
 
     study = commands.add_parser("eqb-study", help="EQB's ablations on the tree (minutes)")
     study.add_argument("--out", default="results/toytree", help="folder for eqb_study.txt")
     study.add_argument("--smoke", action="store_true", help="tiny settings, a few seconds")
     add_config_options(study)
+    study.set_defaults(func=command_eqb_study)
 
     run = commands.add_parser("run", help="one configuration, several seeds")
     run.add_argument("--method", default="erb+eqb", help=f"one of {', '.join(METHODS)}")
     run.add_argument("--out", default=None, help="folder for curves.csv (optional)")
     run.add_argument("--smoke", action="store_true", help="tiny settings")
     add_config_options(run)
+    run.set_defaults(func=command_run)
     return parser
 
 
@@ -206,15 +210,4 @@ def command_run(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    commands = {
-        "figures": command_figures,
-        "claims": command_claims,
-        "eqb-study": command_eqb_study,
-        "run": command_run,
-    }
-
-    def run() -> None:
-        args = build_parser().parse_args(argv)
-        commands[args.command](args)
-
-    return run_cli("toytree", run)
+    return run_command("toytree", build_parser(), argv)

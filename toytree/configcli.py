@@ -71,6 +71,22 @@ def run_cli(prog: str, main: Callable[[], None], interrupted: str = "interrupted
     return 0
 
 
+def run_command(
+    prog: str,
+    parser: argparse.ArgumentParser,
+    argv: list[str] | None,
+    interrupted: str = "interrupted",
+) -> int:
+    """Parse ``argv`` and run its subcommand (each subparser's ``set_defaults(func=...)``, called
+    with the parsed arguments) under ``run_cli``'s error policy; returns the exit code."""
+
+    def run() -> None:
+        args = parser.parse_args(argv)
+        args.func(args)
+
+    return run_cli(prog, run, interrupted)
+
+
 def finite_float(text: str) -> float:
     """argparse type: a float that is neither NaN nor infinite."""
     try:
