@@ -130,10 +130,10 @@ def status_rows(studies: list[Study], seconds_per_iteration: float) -> list[list
             status = "run (no queue)"
         elif not s.runs_with_results:
             status = "**not run yet**"
+        elif not to_go:
+            status = "done"
         else:
             status = f"{len(s.not_run)} queued runs not run yet" if s.not_run else "queue started"
-            if not to_go:
-                status = "done"
         hours = f"{to_go * seconds_per_iteration / 3600:.1f}" if to_go else "-"
         rows.append(
             [s.name, s.runs_with_results, len(s.queued), len(s.not_run), to_go, hours, status]

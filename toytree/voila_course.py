@@ -7,13 +7,12 @@ Voila unchanged.
 
 A single notebook is served with a preheated kernel (Voila's ``--preheat_kernel=True``, a pool
 of one): the server starts running the notebook as soon as it starts, before any page asks for
-it. A page opened once that run is done is served at once; a page opened while it runs shows
-the cells finished so far and the rest as they finish (so the first slider figure appears when
-its cell is done, not when the whole notebook is). After a page takes the kernel, the next one
-is preheated for a reload. A folder is served without it (Voila would preheat every notebook
-under it at once). ``--preheat_kernel=False`` turns it off. (Voila 0.5.11's
-``--progressive_rendering=True``, which cannot be combined with it, is not used: here its pages
-never ran a cell.)
+it. A page opened once that run is done is served at once; a page opened while it runs waits
+for the rest of it (its widgets, the slider figures among them, are drawn only once the whole
+notebook has run). After a page takes the kernel, the next one is preheated for a reload. A
+folder is served without it (Voila would preheat every notebook under it at once).
+``--preheat_kernel=False`` turns it off. (Voila 0.5.11's ``--progressive_rendering=True``,
+which cannot be combined with it, is not used: here its pages never ran a cell.)
 """
 
 from __future__ import annotations
