@@ -422,8 +422,8 @@ else:
 # expert's return, which is the demonstrations' average return (Table 2, "Average
 # Demonstration Performance"); ours is too, with the expert's return in a fresh deterministic
 # evaluation printed beside it.
-# `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (3 seeds x 60
-# iterations of each method; its README says how they were run, and
+# `results/mujoco/Hopper-v5-fixed/` holds our runs, on the current code (60 iterations of each
+# method, seeds 0-4; a run still going is named and left out; its README says how they ran, and
 # `results/mujoco/Hopper-v5-mlp-reward/` keeps the earlier runs that predate two fixes). The paper's
 # numbers are its tables as `mujoco_exp.results` holds them (README.md quotes the same), read
 # by `results.paper_iterations`; the paper ran Hopper-v2 with its own expert. The runs are read
@@ -816,15 +816,17 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #        hopper = results.load_groups([str(HOPPER)], iterations=30)
 #    ```
 #
-#    The speed-ups and where the runs end; no order changes. ERB+EQB's mean curve reaches 50%,
-#    70% and 90% of the expert's return at iterations 4, 4 and 8 at either budget, and of the 9
-#    comparisons, ours agree with the paper's order in 7, disagree in 0 and cannot tell in 2 (ERB
-#    against MaxEntIRL at 70% and 90%: neither got there). ERB+EQB's speed-up over MaxEntIRL
-#    is a lower bound wherever MaxEntIRL never got there: at the three levels it is 14.00x,
-#    > 15.00x and > 7.50x over 60 iterations, and it becomes > 7.50x, > 7.50x and > 3.75x over
-#    30 (the paper's: 21.00x, 18.00x and more than 10.53x). The table of where each run ends
-#    changes most. Over iterations 26 to 30: MaxEntIRL at 938 (29% of the expert's return),
-#    ERB at 1320 (41%), ERB+EQB at 1083 (34%): ERB+EQB, ahead of both at 10 iterations and at 60,
+#    The speed-ups, where the runs end, and one order. ERB+EQB's mean curve reaches 50%, 70%
+#    and 90% of the expert's return at iterations 4, 4 and 8 at either budget. Of the 9
+#    comparisons, ours agree with the paper's order in 7, disagree in 0 and cannot tell in 2 over
+#    60 iterations (ERB against MaxEntIRL at 70% and 90%: neither got there); over 30 they agree
+#    in 6 and cannot tell in 3, for ERB against MaxEntIRL at 50% joins them: ERB's mean curve
+#    gets there at iteration 41 and MaxEntIRL's at 56, both after 30. ERB+EQB's speed-up over
+#    MaxEntIRL is a lower bound wherever MaxEntIRL never got there: at the three levels it is
+#    14.00x, > 15.00x and > 7.50x over 60 iterations, and it becomes > 7.50x, > 7.50x and > 3.75x
+#    over 30 (the paper's: 21.00x, 18.00x and more than 10.53x). The table of where each run
+#    ends changes most. Over iterations 26 to 30: MaxEntIRL at 938 (29% of the expert's return),
+#    ERB at 1234 (38%), ERB+EQB at 1021 (32%): ERB+EQB, ahead of both at 10 iterations and at 60,
 #    is behind ERB here, in one of its falls (section 5 counts them).
 #
 #    </details>

@@ -19,12 +19,12 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         "InvertedDoublePendulum-v5-smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
         "Hopper-v5-fixed/report/report.md": [
             "41, > 60, 54, > 60",
-            "30, > 60, 23",
-            "| 4, 2, 4, 4 |",
-            "| 5, 3, 4, 8 |",
+            "30, > 60, 23, > 60",
+            "| 4, 2, 4, 4, 4 |",
+            "| 5, 3, 4, 8, 6 |",
             "1626 (51%)",
-            "2072 (65%)",
-            "2728 (85%)",
+            "1843 (57%)",
+            "2400 (75%)",
         ],
         "Hopper-v5-eqb-stability/README.md": ["20% (347, 944)", "22% (388, 1001)", "59%"],
     }
@@ -33,6 +33,16 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         assert all(n in text for n in numbers), (path, [n for n in numbers if n not in text])
         item = 1 if path.startswith("InvertedDoublePendulum") else 2
         assert_quoted(nb, item, f"results/mujoco/{path.split('/')[0]}")
+    # the Hopper numbers, as the solution quotes them from the report
+    assert_quoted(
+        nb,
+        2,
+        "(iterations 4, 2, 4, 4 and 4)",
+        "(at 41 and 54)",
+        "(at 30 and 23)",
+        "(5, 3, 4, 8, 6)",
+        "MaxEntIRL is at 51% of the expert, ERB at 57% and ERB+EQB at 75%",
+    )
     # the smoke check's numbers, as the solution quotes them, are its runs' own
     assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
     from mujoco_exp.results import load_groups
@@ -69,7 +79,9 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
 def hopper_sentences(budget: int | None) -> dict:
     """Section 4 of notebook 7 on the committed Hopper runs cut to ``budget`` iterations: per
     level, ERB+EQB's first iteration at it and speed-up over MaxEntIRL; how many of the
-    method pairs' orders agree with the paper's; and where each run ends."""
+    method pairs' orders agree with the paper's, and each pair's (the paper's, ours) by
+    (level, first, second); each method's first iteration at each level; and where each run
+    ends."""
     import contextlib
 
     from mujoco_exp import headline, results
@@ -89,6 +101,8 @@ def hopper_sentences(budget: int | None) -> dict:
         "speedup": [o.our_speedup for o in orders],
         "paper_speedup": [o.paper_speedup for o in orders],
         "counts": headline.agreement(orders),
+        "pairs": {(o.level, *pair): v for o in orders for pair, v in o.pairs.items()},
+        "firsts": {b: results.level_firsts(g) for b, g in by.items()},
         "ends": ends,
     }
 
@@ -110,8 +124,14 @@ def test_notebook_7_solutions_quote_the_committed_results():
 
     budget = 30
     full, cut = hopper_sentences(None), hopper_sentences(budget)
-    assert full["first"] == cut["first"] and full["counts"] == cut["counts"]  # no order changes
-    assert full["speedup"] != cut["speedup"]
+    assert full["first"] == cut["first"] and full["speedup"] != cut["speedup"]
+    # "one order": the cut turns one comparison, ERB against MaxEntIRL at 50%, into "cannot tell"
+    told = {k: ours is not None for k, (_, ours) in full["pairs"].items()}
+    assert [k for k, v in cut["pairs"].items() if told[k] and v[1] is None] == [
+        (0.5, "erb", "none")
+    ]
+    erb_at_50 = [full["firsts"][b][0.5][0] for b in ("erb", "none")]
+    assert all(first > budget for first in erb_at_50)
     ends = {b: value for b, (value, _) in cut["ends"].items()}
     assert ends["none"] < ends["erb+eqb"] < ends["erb"]  # "behind ERB here"
     for ahead in (full, hopper_sentences(10)):  # "ahead of both at 10 iterations and at 60"
@@ -127,7 +147,10 @@ def test_notebook_7_solutions_quote_the_committed_results():
         f"iterations {listed_three(*full['first'])} at either budget",
         f"of the {sum(full['counts'].values())} comparisons, ours agree with the paper's order in "
         f"{full['counts']['agree']}, disagree in {full['counts']['disagree']} and cannot tell in "
-        f"{full['counts']['cannot tell']}",
+        f"{full['counts']['cannot tell']} over 60 iterations",
+        f"over 30 they agree in {cut['counts']['agree']} and cannot tell in "
+        f"{cut['counts']['cannot tell']}",
+        f"gets there at iteration {erb_at_50[0]:.0f} and MaxEntIRL's at {erb_at_50[1]:.0f}",
         f"it is {listed_three(*full['speedup'])} over 60 iterations",
         f"it becomes {listed_three(*cut['speedup'])} over {budget}",
         f"the paper's: {paper_up[0]}, {paper_up[1]} and more than {paper_up[2][2:]}",
