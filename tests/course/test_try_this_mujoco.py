@@ -145,7 +145,7 @@ def test_notebook_7_solutions_quote_the_committed_results():
         2,
         f"iterations={budget})",
         f"iterations {listed_three(*full['first'])} at either budget",
-        f"of the {sum(full['counts'].values())} comparisons, ours agree with the paper's order in "
+        f"the {sum(full['counts'].values())} comparisons, ours agree with the paper's order in "
         f"{full['counts']['agree']}, disagree in {full['counts']['disagree']} and cannot tell in "
         f"{full['counts']['cannot tell']} over 60 iterations",
         f"over 30 they agree in {cut['counts']['agree']} and cannot tell in "
