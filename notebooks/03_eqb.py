@@ -508,15 +508,19 @@ if not transfer_rows:
     print("No transfer run is committed yet.")
 
 # %% [markdown]
-# With the runs committed so far (one IRL seed, one SAC seed each), the lines read: after 10
+# With the runs committed so far (one SAC seed each), the lines of seed 3 read: after 10
 # iterations ERB+EQB's own policy is at the expert's level and MaxEntIRL's about a third of
 # it, yet a fresh SAC on either reward ends at about a third of the expert, standing in place.
 # After 60 iterations the two part the other way round: ERB+EQB's own policy is still at the
 # expert's level and MaxEntIRL's at a third, but a fresh SAC on MaxEntIRL's reward gets to
-# about two thirds of the expert and on ERB+EQB's to little more than a third. On Hopper, EQB
+# about two thirds of the expert and on ERB+EQB's to little more than a third. On seed 3, EQB
 # accelerates the *policy*; its reward is no better than MaxEntIRL's after 10 iterations and
-# worse after 60. One seed of each proves little; the other seeds are queued (the study's
-# README).
+# worse after 60. Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already teaches
+# a fresh SAC more than half of the expert's return, and that of iteration 60 about two thirds,
+# as much as MaxEntIRL's of seed 3, while its own policy has fallen to a third. Whether that is
+# EQB's doing or the seed's needs MaxEntIRL's reward of seed 4 beside it, which is not measured
+# yet (the study's README and `queue.txt`). The two seeds disagree, which is why one seed could
+# not settle it.
 #
 # ## Try this
 #

@@ -367,19 +367,22 @@ if quality:
     display(Markdown("Correlations of r(s) with the task's reward:\n\n" + "\n".join(quality)))
 
 # %% [markdown]
-# What the two tables say so far (one IRL seed, one SAC seed; notebook 3 puts each reward beside
-# its IRL run's own policy): the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
-# fresh SAC the same return, about a third of the expert's, which is what standing in place for
-# 1000 steps earns, while the same SAC on the task's own reward (the "true reward" rows) gets
-# past 90% of the expert in those 200k steps. After 60 updates MaxEntIRL's reward teaches a
-# fresh SAC to hop forward, to about two thirds of the expert, and ERB+EQB's to little more
-# than a third, although ERB+EQB's own policy is then at the expert's level and MaxEntIRL's at
-# a third. Both rewards rank the states more like the task's reward as they are updated (the
-# pooled Spearman correlation goes from about 0 to about 0.4 by iteration 60, at about the same
-# pace), and they part on the random policy's states, which MaxEntIRL's reward ranks better.
-# So on Hopper the speed-up of ERB+EQB is its policy's, reached through its critic's targets on
-# the expert rows, not its reward's. The other seeds and ERB's snapshots are queued
-# (`queue/QUEUE.md`).
+# What the two tables say so far (one SAC seed per reward; notebook 3 puts each reward beside
+# its IRL run's own policy). On seed 3, the rewards of ERB+EQB and of MaxEntIRL after 10
+# updates teach a fresh SAC the same return, about a third of the expert's, which is what
+# standing in place for 1000 steps earns, while the same SAC on the task's own reward (the
+# "true reward" rows) gets past 90% of the expert in those 200k steps. After 60 updates
+# MaxEntIRL's reward teaches a fresh SAC to hop forward, to about two thirds of the expert, and
+# ERB+EQB's to little more than a third, although ERB+EQB's own policy is then at the expert's
+# level and MaxEntIRL's at a third. Both rewards of seed 3 rank the states more like the task's
+# reward as they are updated (the pooled Spearman correlation goes from about 0 to about 0.4 by
+# iteration 60, at about the same pace), and they part on the random policy's states, which
+# MaxEntIRL's reward ranks better. So on seed 3 the speed-up of ERB+EQB is its policy's,
+# reached through its critic's targets on the expert rows, not its reward's. Seed 4 of ERB+EQB
+# does not agree: its reward of iteration 10 teaches a fresh SAC more than half of the expert's
+# return, and it ranks the states better than seed 3's from the first updates on (pooled
+# Spearman 0.30 at iteration 10 against 0.05). MaxEntIRL's reward of seed 4, the comparison
+# that would say whether this is EQB's or the seed's, is not measured yet (`queue/QUEUE.md`).
 
 # %% [markdown]
 # SQIL (Reddy et al., 2019) is the same half-expert batches with reward 1 on the expert rows

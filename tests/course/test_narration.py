@@ -512,18 +512,19 @@ def test_every_quotation_of_the_paper_is_word_for_word_the_paper_s():
 # ---- 03_eqb and 06_mujoco: what EQB accelerates on Hopper ---------------------------------
 
 
-def seed3_own_share(bootstrap: str, iteration: int) -> float:
-    """The Hopper headline's seed-3 run's own deterministic return at ``iteration``, as a share
-    of the shipped expert's: what the IRL run's policy did beside each transfer."""
+def own_share(bootstrap: str, iteration: int, seed: int = 3) -> float:
+    """The Hopper headline run's own deterministic return at ``iteration``, as a share of the
+    shipped expert's: what the IRL run's policy did beside each transfer."""
     from mujoco_exp.transfer import shipped_expert_return
 
-    path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / "seed3" / "metrics.csv"
+    path = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / f"seed{seed}"
+    path = path / "metrics.csv"
     with open(path, newline="") as f:
         value = float(list(csv.DictReader(f))[iteration - 1]["det_return_mean"])
     return value / shipped_expert_return("Hopper-v5")
 
 
-def test_hopper_eqb_accelerates_the_policy_not_the_reward():
+def test_on_seed_3_hopper_eqb_accelerates_the_policy_not_the_reward():
     """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level and
     MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
     the expert"; notebook 6: "the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
@@ -545,8 +546,8 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     eqb, base = transfers["maxentirl/erb+eqb", 10], transfers["maxentirl/none", 10]
 
     for iteration in (10, 60):  # "at the expert's level", "a third"
-        assert seed3_own_share("erb+eqb", iteration) >= 0.9
-        assert 0.25 <= seed3_own_share("none", iteration) <= 0.4
+        assert own_share("erb+eqb", iteration) >= 0.9
+        assert 0.25 <= own_share("none", iteration) <= 0.4
     for r in (eqb, base):
         assert 0.25 <= r.final / expert <= 0.4  # "about a third"
     assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
@@ -579,16 +580,64 @@ def test_hopper_eqb_accelerates_the_policy_not_the_reward():
     assert spearman["none"][1]["random"] > spearman["erb+eqb"][1]["random"] + 0.1
 
 
+def test_seed_4_of_erb_eqb_does_not_tell_seed_3s_story():
+    """Notebook 3: "Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already
+    teaches a fresh SAC more than half of the expert's return", where seed 3's taught about a
+    third, "and that of iteration 60 about two thirds, as much as MaxEntIRL's of seed 3, while
+    its own policy has fallen to a third", and "MaxEntIRL's reward of seed 4 ... is not
+    measured yet"; notebook 6: seed 4's
+    reward "ranks the states better than seed 3's from the first updates on (pooled Spearman
+    0.30 at iteration 10 against 0.05)"."""
+    from mujoco_exp.reward_quality import correlations, load_state_set
+    from mujoco_exp.snapshots import load_snapshot
+    from mujoco_exp.transfer import shipped_expert_return, transfer_results
+
+    expert = shipped_expert_return("Hopper-v5")
+    runs = [
+        r
+        for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
+        if r.method and r.finished
+    ]
+    fresh = {(r.method, r.source_seed, r.source_iteration): r.final / expert for r in runs}
+    assert fresh["maxentirl/erb+eqb", 4, 10] > 0.5 > 0.4 > fresh["maxentirl/erb+eqb", 3, 10]
+    # "that of iteration 60 about two thirds, as much as MaxEntIRL's of seed 3, while its own
+    # policy has fallen to a third"
+    assert 0.55 <= fresh["maxentirl/erb+eqb", 4, 60] <= 0.75
+    assert abs(fresh["maxentirl/erb+eqb", 4, 60] - fresh["maxentirl/none", 3, 60]) < 0.02
+    assert 0.25 <= own_share("erb+eqb", 60, seed=4) <= 0.4
+    assert not any(r.method == "maxentirl/none" and r.source_seed == 4 for r in runs)
+
+    states = load_state_set(ROOT / "results" / "mujoco" / "Hopper-v5-reward" / "states.npz")
+    snapshots = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / "erb+eqb"
+    pooled = {  # Spearman over all the states, by seed and iteration
+        (seed, i): correlations(
+            load_snapshot(snapshots / f"seed{seed}" / "reward" / f"iter{i:04d}.pt")[0], states
+        )["all"][1]
+        for seed in (3, 4)
+        for i in range(10, 70, 10)
+    }
+    assert (round(pooled[4, 10], 2), round(pooled[3, 10], 2)) == (0.30, 0.05)
+    assert all(pooled[4, i] > pooled[3, i] for i in range(10, 70, 10))
+    for name, quote in (
+        ("03_eqb", "Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already"),
+        ("06_mujoco", "(pooled Spearman 0.30 at iteration 10 against 0.05)"),
+    ):
+        text = " ".join((ROOT / "notebooks" / f"{name}.py").read_text().replace("# ", "").split())
+        assert " ".join(quote.split()) in text, (name, quote)
+
+
 def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers():
-    """README.md's paragraph "What ERB+EQB accelerates on Hopper" quotes, for seed 3, the fresh
-    SAC's share of the expert on each reward and the IRL run's own policy at iterations 10 and
-    60, and the true-reward control's range, all read here from the committed runs."""
+    """README.md's paragraph "What ERB+EQB accelerates on Hopper" quotes, for seed 3 (and for
+    ERB+EQB's seed 4), the fresh SAC's share of the expert on each reward and the IRL run's own
+    policy at iterations 10 and 60, and the true-reward control's range, all read here from the
+    committed runs."""
     from mujoco_exp.transfer import shipped_expert_return, transfer_results
 
     expert = shipped_expert_return("Hopper-v5")
     study = ROOT / "results" / "mujoco" / "Hopper-v5-reward"
     runs = [r for r in transfer_results(study) if r.finished]
     fresh = {(r.method, r.source_iteration): r.final / expert for r in runs if r.source_seed == 3}
+    fresh4 = {r.source_iteration: r.final / expert for r in runs if r.source_seed == 4}
     control = sorted(r.final / expert for r in runs if not r.method)
 
     text = " ".join((ROOT / "README.md").read_text().split())
@@ -596,11 +645,13 @@ def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers()
     for quote in (
         f"reaches {fresh[eqb, 10]:.0%} of the expert on the reward of iteration 10 and "
         f"{fresh[eqb, 60]:.0%} on that of iteration 60",
-        f"own policy is at {seed3_own_share('erb+eqb', 10):.0%} and "
-        f"{seed3_own_share('erb+eqb', 60):.0%}",
+        f"own policy is at {own_share('erb+eqb', 10):.0%} and {own_share('erb+eqb', 60):.0%}",
         f"it reaches {fresh[base, 10]:.0%} and {fresh[base, 60]:.0%}, its own policy "
-        f"{seed3_own_share('none', 10):.0%} and {seed3_own_share('none', 60):.0%}",
+        f"{own_share('none', 10):.0%} and {own_share('none', 60):.0%}",
         f"the same SAC reaches {control[0]:.0%}-{control[-1]:.0%}".replace("%-", "-"),
+        f"On ERB+EQB seed 4's reward it reaches {fresh4[10]:.0%} and {fresh4[60]:.0%}, its own "
+        f"policy {own_share('erb+eqb', 10, 4):.0%} and {own_share('erb+eqb', 60, 4):.0%}; "
+        "MaxEntIRL's seed 4 is not measured yet",
     ):
         assert quote in text, quote
 
