@@ -555,11 +555,11 @@ if live_rows:
 #
 #    (the rest of the live cell unchanged; it runs half as long again). On Hopper the committed
 #    runs say the gain is EQB's. In `results/mujoco/Hopper-v5-fixed/report/report.md` (60
-#    iterations; 5 seeds of ERB+EQB, 4 of MaxEntIRL and of ERB) only ERB+EQB reaches half of the
-#    expert's return on every seed (iterations 4, 2, 4, 4 and 4); MaxEntIRL gets there on two
-#    seeds of four (at 41 and 54), ERB on two of four (at 30 and 23), and only ERB+EQB reaches
-#    90% (5, 3, 4, 8, 6). Over the last 5 iterations MaxEntIRL is at 51% of the expert, ERB at
-#    57% and ERB+EQB at 75%. In
+#    iterations, 5 seeds of each method) only ERB+EQB reaches half of the expert's return on
+#    every seed (iterations 4, 2, 4, 4 and 4); MaxEntIRL gets there on three seeds of five (at
+#    41, 54 and 18), ERB on three of five (at 30, 23 and 13), and only ERB+EQB reaches 90% (5, 3,
+#    4, 8, 6). Over the last 5 iterations MaxEntIRL is at 55% of the expert, ERB at 61% and
+#    ERB+EQB at 75%. In
 #    the stability study (`results/mujoco/Hopper-v5-eqb-stability/README.md`), ERB
 #    (`no-next-action`, ERB bit for bit) never reaches 90% in 20 iterations on either seed and
 #    ends at 22% of the expert, against 59% for the paper's EQB. No ERB-only run on

@@ -816,18 +816,18 @@ display(Markdown(reproduction.markdown_table(["section", "the paper", "here", "s
 #        hopper = results.load_groups([str(HOPPER)], iterations=30)
 #    ```
 #
-#    The speed-ups, where the runs end, and one order. ERB+EQB's mean curve reaches 50%, 70%
-#    and 90% of the expert's return at iterations 4, 4 and 8 at either budget. Of the 9
+#    The speed-ups and where the runs end; no order changes. ERB+EQB's mean curve reaches 50%,
+#    70% and 90% of the expert's return at iterations 4, 4 and 8 at either budget. Of the 9
 #    comparisons, ours agree with the paper's order in 7, disagree in 0 and cannot tell in 2 over
 #    60 iterations (ERB against MaxEntIRL at 70% and 90%: neither got there); over 30 they agree
-#    in 6 and cannot tell in 3, for ERB against MaxEntIRL at 50% joins them: ERB's mean curve
-#    gets there at iteration 41 and MaxEntIRL's at 56, both after 30. ERB+EQB's speed-up over
+#    in 7 and cannot tell in 2 as well, but only just: ERB's mean curve gets to 50% at iteration
+#    30, the last one kept, and MaxEntIRL's at 53, after the cut. ERB+EQB's speed-up over
 #    MaxEntIRL is a lower bound wherever MaxEntIRL never got there: at the three levels it is
-#    14.00x, > 15.00x and > 7.50x over 60 iterations, and it becomes > 7.50x, > 7.50x and > 3.75x
+#    13.25x, > 15.00x and > 7.50x over 60 iterations, and it becomes > 7.50x, > 7.50x and > 3.75x
 #    over 30 (the paper's: 21.00x, 18.00x and more than 10.53x). The table of where each run
-#    ends changes most. Over iterations 26 to 30: MaxEntIRL at 938 (29% of the expert's return),
-#    ERB at 1234 (38%), ERB+EQB at 1021 (32%): ERB+EQB, ahead of both at 10 iterations and at 60,
-#    is behind ERB here, in one of its falls (section 5 counts them).
+#    ends changes most. Over iterations 26 to 30: MaxEntIRL at 1078 (34% of the expert's return),
+#    ERB at 1446 (45%), ERB+EQB at 1021 (32%): ERB+EQB, ahead of both at 10 iterations and at 60,
+#    is behind both here, in one of its falls (section 5 counts them).
 #
 #    </details>
 #

@@ -18,12 +18,12 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
     cited = {
         "InvertedDoublePendulum-v5-smoke/README.md": ["9359.6", "3765, 7497, 7498", "33-39"],
         "Hopper-v5-fixed/report/report.md": [
-            "41, > 60, 54, > 60",
-            "30, > 60, 23, > 60",
+            "41, > 60, 54, > 60, 18",
+            "30, > 60, 23, > 60, 13",
             "| 4, 2, 4, 4, 4 |",
             "| 5, 3, 4, 8, 6 |",
-            "1626 (51%)",
-            "1843 (57%)",
+            "1765 (55%)",
+            "1968 (61%)",
             "2400 (75%)",
         ],
         "Hopper-v5-eqb-stability/README.md": ["20% (347, 944)", "22% (388, 1001)", "59%"],
@@ -38,10 +38,10 @@ def test_notebook_6_solutions_quote_the_committed_results_and_the_defaults():
         nb,
         2,
         "(iterations 4, 2, 4, 4 and 4)",
-        "(at 41 and 54)",
-        "(at 30 and 23)",
+        "(at 41, 54 and 18)",
+        "(at 30, 23 and 13)",
         "(5, 3, 4, 8, 6)",
-        "MaxEntIRL is at 51% of the expert, ERB at 57% and ERB+EQB at 75%",
+        "MaxEntIRL is at 55% of the expert, ERB at 61% and ERB+EQB at 75%",
     )
     # the smoke check's numbers, as the solution quotes them, are its runs' own
     assert_quoted(nb, 1, "(3765, 7497, 7498)", "at 33-39")
@@ -125,15 +125,13 @@ def test_notebook_7_solutions_quote_the_committed_results():
     budget = 30
     full, cut = hopper_sentences(None), hopper_sentences(budget)
     assert full["first"] == cut["first"] and full["speedup"] != cut["speedup"]
-    # "one order": the cut turns one comparison, ERB against MaxEntIRL at 50%, into "cannot tell"
+    # "no order changes ... but only just": ERB reaches 50% on the last iteration kept
     told = {k: ours is not None for k, (_, ours) in full["pairs"].items()}
-    assert [k for k, v in cut["pairs"].items() if told[k] and v[1] is None] == [
-        (0.5, "erb", "none")
-    ]
+    assert {k: ours is not None for k, (_, ours) in cut["pairs"].items()} == told
     erb_at_50 = [full["firsts"][b][0.5][0] for b in ("erb", "none")]
-    assert all(first > budget for first in erb_at_50)
+    assert erb_at_50[0] == budget < erb_at_50[1]
     ends = {b: value for b, (value, _) in cut["ends"].items()}
-    assert ends["none"] < ends["erb+eqb"] < ends["erb"]  # "behind ERB here"
+    assert ends["erb+eqb"] < ends["none"] < ends["erb"]  # "behind both here"
     for ahead in (full, hopper_sentences(10)):  # "ahead of both at 10 iterations and at 60"
         assert all(ahead["ends"]["erb+eqb"][0] > ahead["ends"][b][0] for b in ("none", "erb"))
     listed_three = "{}, {} and {}".format
@@ -150,7 +148,8 @@ def test_notebook_7_solutions_quote_the_committed_results():
         f"{full['counts']['cannot tell']} over 60 iterations",
         f"over 30 they agree in {cut['counts']['agree']} and cannot tell in "
         f"{cut['counts']['cannot tell']}",
-        f"gets there at iteration {erb_at_50[0]:.0f} and MaxEntIRL's at {erb_at_50[1]:.0f}",
+        f"gets to 50% at iteration {erb_at_50[0]:.0f}, the last one kept, and MaxEntIRL's at "
+        f"{erb_at_50[1]:.0f}, after the cut",
         f"it is {listed_three(*full['speedup'])} over 60 iterations",
         f"it becomes {listed_three(*cut['speedup'])} over {budget}",
         f"the paper's: {paper_up[0]}, {paper_up[1]} and more than {paper_up[2][2:]}",
