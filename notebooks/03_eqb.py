@@ -508,19 +508,17 @@ if not transfer_rows:
     print("No transfer run is committed yet.")
 
 # %% [markdown]
-# With the runs committed so far (one SAC seed each), the lines of seed 3 read: after 10
-# iterations ERB+EQB's own policy is at the expert's level and MaxEntIRL's about a third of
-# it, yet a fresh SAC on either reward ends at about a third of the expert, standing in place.
-# After 60 iterations the two part the other way round: ERB+EQB's own policy is still at the
-# expert's level and MaxEntIRL's at a third, but a fresh SAC on MaxEntIRL's reward gets to
-# about two thirds of the expert and on ERB+EQB's to little more than a third. On seed 3, EQB
-# accelerates the *policy*; its reward is no better than MaxEntIRL's after 10 iterations and
-# worse after 60. Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already teaches
-# a fresh SAC more than half of the expert's return, and that of iteration 60 about two thirds,
-# as much as MaxEntIRL's of seed 3, while its own policy has fallen to a third. Whether that is
-# EQB's doing or the seed's needs MaxEntIRL's reward of seed 4 beside it, which is not measured
-# yet (the study's README and `queue.txt`). The two seeds disagree, which is why one seed could
-# not settle it.
+# With the runs committed so far (seeds 3 and 4, one SAC seed per reward), the lines read:
+# after 10 iterations ERB+EQB's own policy is at the expert's level on both seeds and
+# MaxEntIRL's far below it (about a third on seed 3, a tenth on seed 4), yet a fresh SAC learns
+# as much from either reward: about a third of the expert on seed 3, standing in place, and more
+# than half on seed 4, hopping forward. How much the reward of iteration 10 teaches is the
+# seed's, not EQB's. After 60 iterations ERB+EQB's own policy is at the expert's level on seed 3
+# and has fallen to a third on seed 4, and a fresh SAC learns less from its reward than from
+# MaxEntIRL's on both seeds: little more than a third against about two thirds on seed 3, about
+# two thirds against nearly nine tenths on seed 4. EQB accelerates the *policy*; the reward
+# learns no faster with it, and by iteration 60 it teaches less. Two seeds are few, but they
+# agree on this.
 #
 # ## Try this
 #

@@ -367,22 +367,22 @@ if quality:
     display(Markdown("Correlations of r(s) with the task's reward:\n\n" + "\n".join(quality)))
 
 # %% [markdown]
-# What the two tables say so far (one SAC seed per reward; notebook 3 puts each reward beside
-# its IRL run's own policy). On seed 3, the rewards of ERB+EQB and of MaxEntIRL after 10
-# updates teach a fresh SAC the same return, about a third of the expert's, which is what
-# standing in place for 1000 steps earns, while the same SAC on the task's own reward (the
-# "true reward" rows) gets past 90% of the expert in those 200k steps. After 60 updates
-# MaxEntIRL's reward teaches a fresh SAC to hop forward, to about two thirds of the expert, and
-# ERB+EQB's to little more than a third, although ERB+EQB's own policy is then at the expert's
-# level and MaxEntIRL's at a third. Both rewards of seed 3 rank the states more like the task's
-# reward as they are updated (the pooled Spearman correlation goes from about 0 to about 0.4 by
-# iteration 60, at about the same pace), and they part on the random policy's states, which
-# MaxEntIRL's reward ranks better. So on seed 3 the speed-up of ERB+EQB is its policy's,
-# reached through its critic's targets on the expert rows, not its reward's. Seed 4 of ERB+EQB
-# does not agree: its reward of iteration 10 teaches a fresh SAC more than half of the expert's
-# return, and it ranks the states better than seed 3's from the first updates on (pooled
-# Spearman 0.30 at iteration 10 against 0.05). MaxEntIRL's reward of seed 4, the comparison
-# that would say whether this is EQB's or the seed's, is not measured yet (`queue/QUEUE.md`).
+# What the two tables say (seeds 3 and 4, one SAC seed per reward; notebook 3 puts each reward
+# beside its IRL run's own policy). After 10 updates the rewards of ERB+EQB and of MaxEntIRL
+# teach a fresh SAC the same return on each seed: about a third of the expert's on seed 3, which
+# is what standing in place for 1000 steps earns, and more than half on seed 4, while the same
+# SAC on the task's own reward (the "true reward" rows) gets past 90% of the expert in those
+# 200k steps. The three rewards of a seed also rank the states alike by then (pooled Spearman
+# 0.05, 0.06 and 0.05 on seed 3; 0.30, 0.30 and 0.29 on seed 4, for ERB+EQB, MaxEntIRL and
+# ERB): the seed, not EQB, sets how far the reward has come. After 60 updates a fresh SAC
+# learns less from ERB+EQB's reward than from MaxEntIRL's or ERB's on both seeds, although
+# ERB+EQB's own policy is then at the expert's level on seed 3. The correlations follow the
+# transfers only in part: on seed 3 the three rewards of iteration 60 rank the pooled states
+# about alike (about 0.4) and part on the random policy's states, which ERB+EQB's ranks worst
+# (-0.04 against +0.21 and +0.22); on seed 4 ERB+EQB's ranks the random policy's states best
+# (+0.60 against +0.45 and +0.54) and the pooled ones worst (0.47 against 0.54 and 0.71). So
+# the speed-up of ERB+EQB is its policy's, reached through its critic's targets on the expert
+# rows, not its reward's.
 
 # %% [markdown]
 # SQIL (Reddy et al., 2019) is the same half-expert batches with reward 1 on the expert rows

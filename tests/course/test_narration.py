@@ -13,6 +13,7 @@ quotes the sentence it checks. The curves come from ``toytree.course_curves``'s 
 from __future__ import annotations
 
 import csv
+import functools
 import os
 import re
 from pathlib import Path
@@ -524,134 +525,119 @@ def own_share(bootstrap: str, iteration: int, seed: int = 3) -> float:
     return value / shipped_expert_return("Hopper-v5")
 
 
-def test_on_seed_3_hopper_eqb_accelerates_the_policy_not_the_reward():
-    """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level and
-    MaxEntIRL's about a third of it, yet a fresh SAC on either reward ends at about a third of
-    the expert"; notebook 6: "the rewards of ERB+EQB and of MaxEntIRL after 10 updates teach a
-    fresh SAC the same return, about a third of the expert's ..., while the same SAC on the
-    task's own reward ... gets past 90% of the expert in those 200k steps"; and after 60
-    (both): "ERB+EQB's own policy is still at the expert's level and MaxEntIRL's at a third, but a
-    fresh SAC on MaxEntIRL's reward gets to about two thirds of the expert and on ERB+EQB's to
-    little more than a third"; notebook 6: "the pooled Spearman correlation goes from about 0 to
-    about 0.4 by iteration 60, at about the same pace, and they part on the random policy's
-    states, which MaxEntIRL's reward ranks better"."""
+def fresh_shares() -> dict[tuple[str, int, int], float]:
+    """Each finished transfer on a learned reward: the fresh SAC's return at its budget as a share
+    of the shipped expert's, by (the IRL run's bootstrap, its seed, the snapshot's iteration)."""
     from mujoco_exp.transfer import shipped_expert_return, transfer_results
 
     expert = shipped_expert_return("Hopper-v5")
-    transfers = {
-        (r.method, r.source_iteration): r
-        for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
-        if r.method and r.source_seed == 3 and r.finished
-    }
-    eqb, base = transfers["maxentirl/erb+eqb", 10], transfers["maxentirl/none", 10]
-
-    for iteration in (10, 60):  # "at the expert's level", "a third"
-        assert own_share("erb+eqb", iteration) >= 0.9
-        assert 0.25 <= own_share("none", iteration) <= 0.4
-    for r in (eqb, base):
-        assert 0.25 <= r.final / expert <= 0.4  # "about a third"
-    assert abs(eqb.final - base.final) / expert < 0.05  # "the same return"
-    eqb60, base60 = transfers["maxentirl/erb+eqb", 60], transfers["maxentirl/none", 60]
-    assert 0.55 <= base60.final / expert <= 0.75  # "about two thirds"
-    assert 0.33 <= eqb60.final / expert <= 0.45  # "little more than a third"
-    control = [
-        r
-        for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
-        if not r.method
-    ]
-    # "the same SAC on the task's own reward ... gets past 90% of the expert in those 200k steps"
-    assert control and all(r.finished and r.final / expert > 0.9 for r in control)
-
-    from mujoco_exp.reward_quality import correlations, load_state_set
-    from mujoco_exp.snapshots import load_snapshot
-
-    states = load_state_set(ROOT / "results" / "mujoco" / "Hopper-v5-reward" / "states.npz")
-    runs = ROOT / "results" / "mujoco" / "Hopper-v5-fixed"
-    spearman = {  # (iteration 0, iteration 60) per method: {source: Spearman}
-        b: [
-            {k: v[1] for k, v in correlations(load_snapshot(path)[0], states).items()}
-            for path in (runs / b / "seed3" / "reward" / f"iter{i:04d}.pt" for i in (0, 60))
-        ]
-        for b in ("erb+eqb", "none")
-    }
-    for start, end in spearman.values():  # "from about 0 to about 0.4"
-        assert abs(start["all"]) < 0.1 and 0.35 <= end["all"] <= 0.5
-    assert abs(spearman["erb+eqb"][1]["all"] - spearman["none"][1]["all"]) < 0.05
-    assert spearman["none"][1]["random"] > spearman["erb+eqb"][1]["random"] + 0.1
-
-
-def test_seed_4_of_erb_eqb_does_not_tell_seed_3s_story():
-    """Notebook 3: "Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already
-    teaches a fresh SAC more than half of the expert's return", where seed 3's taught about a
-    third, "and that of iteration 60 about two thirds, as much as MaxEntIRL's of seed 3, while
-    its own policy has fallen to a third", and "MaxEntIRL's reward of seed 4 ... is not
-    measured yet"; notebook 6: seed 4's
-    reward "ranks the states better than seed 3's from the first updates on (pooled Spearman
-    0.30 at iteration 10 against 0.05)"."""
-    from mujoco_exp.reward_quality import correlations, load_state_set
-    from mujoco_exp.snapshots import load_snapshot
-    from mujoco_exp.transfer import shipped_expert_return, transfer_results
-
-    expert = shipped_expert_return("Hopper-v5")
-    runs = [
-        r
+    return {
+        (r.method.split("/")[1], r.source_seed, r.source_iteration): r.final / expert
         for r in transfer_results(ROOT / "results" / "mujoco" / "Hopper-v5-reward")
         if r.method and r.finished
-    ]
-    fresh = {(r.method, r.source_seed, r.source_iteration): r.final / expert for r in runs}
-    assert fresh["maxentirl/erb+eqb", 4, 10] > 0.5 > 0.4 > fresh["maxentirl/erb+eqb", 3, 10]
-    # "that of iteration 60 about two thirds, as much as MaxEntIRL's of seed 3, while its own
-    # policy has fallen to a third"
-    assert 0.55 <= fresh["maxentirl/erb+eqb", 4, 60] <= 0.75
-    assert abs(fresh["maxentirl/erb+eqb", 4, 60] - fresh["maxentirl/none", 3, 60]) < 0.02
-    assert 0.25 <= own_share("erb+eqb", 60, seed=4) <= 0.4
-    assert not any(r.method == "maxentirl/none" and r.source_seed == 4 for r in runs)
+    }
+
+
+@functools.cache
+def spearman(bootstrap: str, seed: int, iteration: int) -> dict[str, float]:
+    """Spearman's correlation of a Hopper headline run's reward snapshot with the task's reward,
+    over each source of the committed state set and over all of it ("all")."""
+    from mujoco_exp.reward_quality import correlations, load_state_set
+    from mujoco_exp.snapshots import load_snapshot
 
     states = load_state_set(ROOT / "results" / "mujoco" / "Hopper-v5-reward" / "states.npz")
-    snapshots = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / "erb+eqb"
-    pooled = {  # Spearman over all the states, by seed and iteration
-        (seed, i): correlations(
-            load_snapshot(snapshots / f"seed{seed}" / "reward" / f"iter{i:04d}.pt")[0], states
-        )["all"][1]
+    run = ROOT / "results" / "mujoco" / "Hopper-v5-fixed" / bootstrap / f"seed{seed}"
+    reward = load_snapshot(run / "reward" / f"iter{iteration:04d}.pt")[0]
+    return {k: v[1] for k, v in correlations(reward, states).items()}
+
+
+def notebook_text(name: str) -> str:
+    return " ".join((ROOT / "notebooks" / f"{name}.py").read_text().replace("# ", "").split())
+
+
+def test_on_hopper_eqb_accelerates_the_policy_not_the_reward():
+    """Notebook 3: "after 10 iterations ERB+EQB's own policy is at the expert's level on both
+    seeds and MaxEntIRL's far below it (about a third on seed 3, a tenth on seed 4), yet a fresh
+    SAC learns as much from either reward: about a third of the expert on seed 3, standing in
+    place, and more than half on seed 4"; "After 60 iterations ERB+EQB's own policy is at the
+    expert's level on seed 3 and has fallen to a third on seed 4, and a fresh SAC learns less
+    from its reward than from MaxEntIRL's on both seeds". Notebook 6: the same, with ERB's
+    rewards, the true-reward control past 90%, and the pooled Spearman correlations it quotes
+    for iteration 10 and, on seed 3, iteration 60."""
+    from mujoco_exp.transfer import shipped_expert_return, transfer_results
+
+    fresh = fresh_shares()
+    for seed in (3, 4):
+        assert own_share("erb+eqb", 10, seed) >= 0.9 > 0.4 >= own_share("none", 10, seed)
+        assert abs(fresh["erb+eqb", seed, 10] - fresh["none", seed, 10]) < 0.05
+        assert fresh["erb+eqb", seed, 60] + 0.1 < min(
+            fresh["none", seed, 60], fresh["erb", seed, 60]
+        )
+    assert 0.25 <= own_share("none", 10, 3) <= 0.4 and own_share("none", 10, 4) < 0.15
+    assert all(0.25 <= fresh[b, 3, 10] <= 0.4 < 0.5 < fresh[b, 4, 10] for b in ("erb+eqb", "none"))
+    assert own_share("erb+eqb", 60, 3) >= 0.9 and 0.25 <= own_share("erb+eqb", 60, 4) <= 0.4
+    # "little more than a third against about two thirds on seed 3, about two thirds against
+    # nearly nine tenths on seed 4"
+    assert 0.33 <= fresh["erb+eqb", 3, 60] <= 0.45 and 0.55 <= fresh["none", 3, 60] <= 0.75
+    assert 0.55 <= fresh["erb+eqb", 4, 60] <= 0.75 and 0.8 <= fresh["none", 4, 60] < 0.9
+
+    expert = shipped_expert_return("Hopper-v5")
+    study = ROOT / "results" / "mujoco" / "Hopper-v5-reward"
+    control = [r for r in transfer_results(study) if not r.method]
+    assert control and all(r.finished and r.final / expert > 0.9 for r in control)
+
+    at_10 = "; ".join(
+        "{:.2f}, {:.2f} and {:.2f} on seed {}".format(
+            *(spearman(b, seed, 10)["all"] for b in ("erb+eqb", "none", "erb")), seed
+        )
         for seed in (3, 4)
-        for i in range(10, 70, 10)
-    }
-    assert (round(pooled[4, 10], 2), round(pooled[3, 10], 2)) == (0.30, 0.05)
-    assert all(pooled[4, i] > pooled[3, i] for i in range(10, 70, 10))
+    )
+    at_60 = [spearman(b, 3, 60) for b in ("erb+eqb", "none", "erb")]
+    random_60 = "{:+.2f} against {:+.2f} and {:+.2f}".format(*(s["random"] for s in at_60))
+    assert max(s["all"] for s in at_60) - min(s["all"] for s in at_60) < 0.05  # "about alike"
+    assert at_60[0]["random"] + 0.1 < min(s["random"] for s in at_60[1:])
+    at_60_seed_4 = [spearman(b, 4, 60) for b in ("erb+eqb", "none", "erb")]
+    seed_4 = "({:+.2f} against {:+.2f} and {:+.2f}) and the pooled ones worst ".format(
+        *(s["random"] for s in at_60_seed_4)
+    ) + "({:.2f} against {:.2f} and {:.2f})".format(*(s["all"] for s in at_60_seed_4))
+    assert at_60_seed_4[0]["random"] > max(s["random"] for s in at_60_seed_4[1:])
+    assert at_60_seed_4[0]["all"] < min(s["all"] for s in at_60_seed_4[1:])
     for name, quote in (
-        ("03_eqb", "Seed 4 of ERB+EQB reads otherwise: its reward of iteration 10 already"),
-        ("06_mujoco", "(pooled Spearman 0.30 at iteration 10 against 0.05)"),
+        ("03_eqb", "a fresh SAC learns as much from either reward: about a third of the expert"),
+        ("03_eqb", "learns less from its reward than from MaxEntIRL's on both seeds"),
+        ("06_mujoco", f"(pooled Spearman {at_10}, for ERB+EQB, MaxEntIRL and ERB)"),
+        ("06_mujoco", f"which ERB+EQB's ranks worst ({random_60})"),
+        ("06_mujoco", f"ERB+EQB's ranks the random policy's states best {seed_4}"),
     ):
-        text = " ".join((ROOT / "notebooks" / f"{name}.py").read_text().replace("# ", "").split())
-        assert " ".join(quote.split()) in text, (name, quote)
+        assert " ".join(quote.split()) in notebook_text(name), (name, quote)
 
 
 def test_readme_says_what_eqb_accelerates_on_hopper_with_the_committed_numbers():
-    """README.md's paragraph "What ERB+EQB accelerates on Hopper" quotes, for seed 3 (and for
-    ERB+EQB's seed 4), the fresh SAC's share of the expert on each reward and the IRL run's own
-    policy at iterations 10 and 60, and the true-reward control's range, all read here from the
-    committed runs."""
+    """README.md's paragraph "What ERB+EQB accelerates on Hopper" quotes, for seeds 3 and 4, the
+    IRL runs' own policies and the fresh SAC's share of the expert on each reward at iterations
+    10 and 60, and the true-reward control's range, all read here from the committed runs."""
     from mujoco_exp.transfer import shipped_expert_return, transfer_results
 
     expert = shipped_expert_return("Hopper-v5")
     study = ROOT / "results" / "mujoco" / "Hopper-v5-reward"
-    runs = [r for r in transfer_results(study) if r.finished]
-    fresh = {(r.method, r.source_iteration): r.final / expert for r in runs if r.source_seed == 3}
-    fresh4 = {r.source_iteration: r.final / expert for r in runs if r.source_seed == 4}
-    control = sorted(r.final / expert for r in runs if not r.method)
+    control = sorted(r.final / expert for r in transfer_results(study) if not r.method)
+    fresh = fresh_shares()
+
+    def pair(bootstrap, iteration, share=lambda b, s, i: fresh[b, s, i]):
+        return " and ".join(f"{share(bootstrap, s, iteration):.0%}" for s in (3, 4))
+
+    def own(bootstrap, seed, iteration):
+        return own_share(bootstrap, iteration, seed)
 
     text = " ".join((ROOT / "README.md").read_text().split())
-    eqb, base = "maxentirl/erb+eqb", "maxentirl/none"
     for quote in (
-        f"reaches {fresh[eqb, 10]:.0%} of the expert on the reward of iteration 10 and "
-        f"{fresh[eqb, 60]:.0%} on that of iteration 60",
-        f"own policy is at {own_share('erb+eqb', 10):.0%} and {own_share('erb+eqb', 60):.0%}",
-        f"it reaches {fresh[base, 10]:.0%} and {fresh[base, 60]:.0%}, its own policy "
-        f"{own_share('none', 10):.0%} and {own_share('none', 60):.0%}",
+        f"ERB+EQB's own policy is at {pair('erb+eqb', 10, own)} of the expert (seeds 3, 4) and "
+        f"MaxEntIRL's at {pair('none', 10, own)}",
+        f"a fresh SAC reaches {pair('erb+eqb', 10)} on ERB+EQB's rewards and "
+        f"{pair('none', 10)} on MaxEntIRL's",
+        f"it reaches {pair('erb+eqb', 60)} on ERB+EQB's, {pair('none', 60)} on MaxEntIRL's and "
+        f"{pair('erb', 60)} on ERB's, while ERB+EQB's own policy is at {pair('erb+eqb', 60, own)}",
         f"the same SAC reaches {control[0]:.0%}-{control[-1]:.0%}".replace("%-", "-"),
-        f"On ERB+EQB seed 4's reward it reaches {fresh4[10]:.0%} and {fresh4[60]:.0%}, its own "
-        f"policy {own_share('erb+eqb', 10, 4):.0%} and {own_share('erb+eqb', 60, 4):.0%}; "
-        "MaxEntIRL's seed 4 is not measured yet",
     ):
         assert quote in text, quote
 
